@@ -13,7 +13,7 @@ from pydantic import BaseModel
 from starlette.concurrency import run_in_threadpool
 
 from services import jobs
-from services.db import get_autocommit_engine, session_factory, session_scope
+from services.db import get_autocommit_engine, session_scope
 from services.materials import materials
 from services.orm import FINAL_STATUSES
 from services.queue import send
@@ -80,11 +80,10 @@ def _submit(settings: Settings, celery: Celery, kind: str, task: str, job_input:
 async def wait_for(settings: Settings, job_id: str, seconds: float) -> None:
     """Poll the job's status until it is final or ``seconds`` have passed (gateway-side only)."""
     deadline = time.monotonic() + seconds
-    make = session_factory(settings.sqlalchemy_url)
     pause = 0.02
 
     def status() -> str | None:
-        with make() as session:
+        with session_scope(settings.sqlalchemy_url) as session:
             job = jobs.get_job(session, job_id)
             return job.status if job else None
 

@@ -9,7 +9,7 @@ from typing import Iterator
 
 from sqlalchemy import create_engine, event, text
 from sqlalchemy.engine import Engine
-from sqlalchemy.orm import Session, sessionmaker
+from sqlalchemy.orm import Session
 
 from services.settings import get_settings
 
@@ -17,7 +17,7 @@ _engines: dict[tuple[int, str], Engine] = {}
 _lock = threading.Lock()
 
 
-def make_engine(url: str) -> Engine:
+def make_engine(url: str, redoable: bool = False) -> Engine:
     if url.startswith("sqlite"):
         engine = create_engine(url, connect_args={"timeout": 30, "check_same_thread": False})
 
@@ -33,24 +33,31 @@ def make_engine(url: str) -> Engine:
     # The pool holds as many connections as the gateway's thread pool runs requests: with fewer,
     # overflow connections are opened and closed per request, which costs ~5 ms each.
     pool = get_settings().database_pool_size
+    if redoable:
+        # See session_scope(redoable=True): commits that return before their WAL record is on
+        # disk, and no ping per checkout (a connection the server dropped fails its task, which
+        # is retried on a fresh one): two of a generation's dozen round trips each.
+        return create_engine(url, pool_size=pool, max_overflow=pool,
+                             connect_args={"options": "-c synchronous_commit=off"})
     return create_engine(url, pool_pre_ping=True, pool_size=pool, max_overflow=pool)
 
 
-def get_engine(url: str | None = None) -> Engine:
-    """One engine per process and URL; a forked worker child makes its own (pid in the key)."""
+def get_engine(url: str | None = None, redoable: bool = False) -> Engine:
+    """One engine per process, URL and kind; a forked worker child makes its own (pid in the
+    key)."""
     url = url or get_settings().sqlalchemy_url
-    key = (os.getpid(), url)
+    key = (os.getpid(), url, redoable)
     engine = _engines.get(key)
     if engine is None:
         with _lock:  # the gateway's threads race for the first engine
-            engine = _engines.get(key) or _engines.setdefault(key, make_engine(url))
+            engine = _engines.get(key) or _engines.setdefault(key, make_engine(url, redoable))
     return engine
 
 
 def get_autocommit_engine(url: str | None = None) -> Engine:
     """The same pool, each statement its own transaction (one round trip for one INSERT)."""
     url = url or get_settings().sqlalchemy_url
-    key = (os.getpid(), "autocommit:" + url)
+    key = (os.getpid(), url, "autocommit")
     engine = _engines.get(key)
     if engine is None:
         engine = _engines.setdefault(
@@ -58,14 +65,16 @@ def get_autocommit_engine(url: str | None = None) -> Engine:
     return engine
 
 
-def session_factory(url: str | None = None) -> sessionmaker[Session]:
-    return sessionmaker(get_engine(url), expire_on_commit=False)
-
-
 @contextmanager
-def session_scope(url: str | None = None) -> Iterator[Session]:
-    """A session that commits on success and rolls back on error."""
-    session = session_factory(url)()
+def session_scope(url: str | None = None, redoable: bool = False) -> Iterator[Session]:
+    """A session that commits on success and rolls back on error.
+
+    ``redoable=True`` is for work whose loss the caller recovers from by doing it again (the
+    optimisation's steps and evaluation tasks: the reconciler re-sends whatever is missing).
+    On PostgreSQL its COMMIT returns before the WAL record reaches the disk
+    (``synchronous_commit = off``): a database crash may lose the last fraction of a second of
+    such commits, never corrupt them."""
+    session = Session(get_engine(url, redoable), expire_on_commit=False)
     try:
         yield session
         session.commit()
@@ -74,15 +83,6 @@ def session_scope(url: str | None = None) -> Iterator[Session]:
         raise
     finally:
         session.close()
-
-
-def relaxed_commit(session: Session) -> None:
-    """Let this transaction's COMMIT return before its WAL record reaches the disk (PostgreSQL
-    ``synchronous_commit = off``; nothing elsewhere). For work that can be redone: a database
-    crash may lose the last fraction of a second of such commits, never corrupt them, and the
-    optimisation's reconciler re-sends whatever they had recorded."""
-    if session.get_bind().dialect.name == "postgresql":
-        session.execute(text("SET LOCAL synchronous_commit TO OFF"))
 
 
 def ping(url: str | None = None) -> None:

@@ -33,16 +33,17 @@ from collections import OrderedDict
 from datetime import timedelta
 from typing import Any, Callable, Iterable
 
-from sqlalchemy import and_, bindparam, exists, select, update
+from sqlalchemy import (Connection, String, and_, bindparam, case, func, insert, select, true,
+                        update)
 from sqlalchemy.dialects import postgresql, sqlite
 from sqlalchemy.orm import Session
 
 from services import jobs, optimiser, quality
 from services import tank_problem as problem
-from services.db import relaxed_commit, session_scope
+from services.db import session_scope
 from services.materials import materials as material_database
-from services.orm import (FINAL_STATUSES, DesignEvaluation, EvaluationTask, Job,
-                          OptimisationGeneration, utcnow)
+from services.orm import (FINAL_STATUSES, DesignEvaluation, EvaluationTask, Job, JSONType,
+                          OptimisationGeneration, UTCDateTime, utcnow)
 from services.settings import get_settings
 
 log = logging.getLogger(__name__)
@@ -92,12 +93,16 @@ class JobProblem:
 _problems: OrderedDict[str, JobProblem] = OrderedDict()
 
 
-def job_problem(session: Session, job: Job) -> JobProblem:
-    """The job's problem, built once per process: a job's input never changes, and its
-    materials are those of its first task (a material redefined mid-job does not split it)."""
-    p = _problems.get(job.id)
+def job_problem(session: Session, job: Job | str) -> JobProblem:
+    """The job's problem (given the job or its id), built once per process: a job's input never
+    changes, and its materials are those of its first task (a material redefined mid-job does
+    not split it)."""
+    job_id = job if isinstance(job, str) else job.id
+    p = _problems.get(job_id)
     if p is None:
-        p = _problems[job.id] = JobProblem(job, session)
+        if isinstance(job, str):
+            job = session.get(Job, job_id)
+        p = _problems[job_id] = JobProblem(job, session)
         while len(_problems) > 16:
             _problems.popitem(last=False)
     return p
@@ -117,87 +122,127 @@ def job_input(scenario: dict, thickness_points: int | None = None) -> dict:
                                      if thickness_points else {})
 
 
+# -- the hot path's statements ---------------------------------------------------------------
+
+# Built once, run as Core on the session's connection: composing SQLAlchemy expressions and
+# loading ORM objects cost more CPU than PostgreSQL takes to run the statements (SERVICE.md 5
+# budgets the whole generation round trip at 20 ms). Bound parameters are filled at execution.
+_jobs, _generations = Job.__table__, OptimisationGeneration.__table__
+_tasks, _cache = EvaluationTask.__table__, DesignEvaluation.__table__
+
+# the job's state with its records for generations p_generations (none, one or two rows)
+_STATE = (select(_jobs.c.status.label("job_status"), _jobs.c.cancel_requested, _jobs.c.progress,
+                 *(c for c in _generations.c if c.name not in ("job_id", "stats")))
+          .select_from(_jobs.outerjoin(_generations, and_(
+              _generations.c.job_id == _jobs.c.id,
+              _generations.c.generation.in_(bindparam("p_generations", expanding=True)))))
+          .where(_jobs.c.id == bindparam("p_job_id")))
+_JOB_PROGRESS = (update(_jobs)
+                 .where(_jobs.c.id == bindparam("p_job_id"),
+                        _jobs.c.status.in_(("queued", "running")))
+                 .values(status="running", progress=bindparam("p_progress", type_=JSONType),
+                         started_at=func.coalesce(_jobs.c.started_at,
+                                                  bindparam("p_now", type_=UTCDateTime)),
+                         updated_at=bindparam("p_now", type_=UTCDateTime)))
+_INSERT_RECORD = insert(_generations)
+_SET_HYPERVOLUME = (update(_generations)
+                    .where(_generations.c.job_id == bindparam("p_job_id"),
+                           _generations.c.generation == bindparam("p_generation"))
+                    .values(hypervolume=bindparam("p_hypervolume")))
+_INSERT_TASKS = insert(_tasks)
+
+
+def _keyed(*columns) -> dict[str, Any]:
+    """A design-cache lookup by a list of design keys, per dialect. On PostgreSQL one index
+    probe per key (a LATERAL join over the array of keys): ``design_key = ANY(keys)`` is
+    planned as a scan of every row of the scenario (1.5 ms per thousand cached designs, and
+    10 ms as the prepared statement's generic plan); the probes take under 1 ms for 80 keys
+    whatever the cache holds. Elsewhere an expanding IN."""
+    keys = func.unnest(bindparam("p_keys", type_=postgresql.ARRAY(String))).table_valued(
+        "design_key").render_derived(name="keys")
+    row = (select(*columns)
+           .where(_cache.c.scenario_key == bindparam("p_scenario_key"),
+                  _cache.c.design_key == keys.c.design_key)
+           .limit(1).lateral("cached"))
+    return {"postgresql": select(*row.c).select_from(keys).join(row, true()),
+            "default": select(*columns).where(
+                _cache.c.scenario_key == bindparam("p_scenario_key"),
+                _cache.c.design_key.in_(bindparam("p_keys", expanding=True)))}
+
+
+_HALVES = _keyed(_cache.c.design_key, _cache.c.demise, _cache.c.survivability)
+_SCORES = _keyed(_cache.c.design_key, _cache.c.demise.is_not(None).label("demise"),
+                 _cache.c.survivability.is_not(None).label("survivability"),
+                 _cache.c.liquid_mass_fraction, _cache.c.constraint_violation,
+                 _cache.c.probability_of_no_penetration)
+_TASK_KEY = and_(_tasks.c.job_id == bindparam("p_job_id"),
+                 _tasks.c.generation == bindparam("p_generation"),
+                 _tasks.c.kind == bindparam("p_kind"), _tasks.c.chunk == bindparam("p_chunk"),
+                 _tasks.c.done.is_(False))
+_TASK = (select(_tasks.c.design_keys, _jobs.c.status)
+         .select_from(_tasks.join(_jobs, _jobs.c.id == _tasks.c.job_id)).where(_TASK_KEY))
+_FLIP = (update(_tasks).where(_TASK_KEY)
+         .values(done=True, finished_at=bindparam("p_now", type_=UTCDateTime),
+                 compute_s=bindparam("p_compute_s"))
+         .returning(_tasks.c.chunk))
+_GENERATION_KEY = and_(_generations.c.job_id == bindparam("p_job_id"),
+                       _generations.c.generation == bindparam("p_generation"))
+_LAST = _generations.c.tasks_left == 1  # SET expressions see the row before the update
+_COUNT_DOWN = (update(_generations)
+               .where(_GENERATION_KEY, _generations.c.status == "evaluating")
+               .values(tasks_left=_generations.c.tasks_left - 1,
+                       status=case((_LAST, "evaluated"), else_=_generations.c.status),
+                       evaluated_at=case((_LAST, bindparam("p_now", type_=UTCDateTime)),
+                                         else_=_generations.c.evaluated_at))
+               .returning(_generations.c.tasks_left))
+
+
 # -- the design cache ------------------------------------------------------------------------
 
-# Statements of the hot path, built once: composing SQLAlchemy expressions costs more CPU than
-# running them (bound parameters are filled at execution).
-_CACHED = select(DesignEvaluation).where(
-    DesignEvaluation.scenario_key == bindparam("p_scenario_key"),
-    DesignEvaluation.design_key.in_(bindparam("p_keys", expanding=True)))
-_TASK = (select(EvaluationTask.design_keys, Job)
-         .join(Job, Job.id == EvaluationTask.job_id)
-         .where(EvaluationTask.job_id == bindparam("p_job_id"),
-                EvaluationTask.generation == bindparam("p_generation"),
-                EvaluationTask.kind == bindparam("p_kind"), EvaluationTask.chunk == bindparam("p_chunk"),
-                EvaluationTask.done.is_(False)))
-_FLIP = (update(EvaluationTask)
-         .where(EvaluationTask.job_id == bindparam("p_job_id"),
-                EvaluationTask.generation == bindparam("p_generation"),
-                EvaluationTask.kind == bindparam("p_kind"), EvaluationTask.chunk == bindparam("p_chunk"),
-                EvaluationTask.done.is_(False))
-         .values(done=True, finished_at=bindparam("p_now"), compute_s=bindparam("p_compute_s"))
-         .returning(EvaluationTask.chunk)
-         .execution_options(synchronize_session=False))
-_LOCK_GENERATION = select(OptimisationGeneration.status).where(
-    OptimisationGeneration.job_id == bindparam("p_job_id"),
-    OptimisationGeneration.generation == bindparam("p_generation")).with_for_update()
-_CLAIM = (update(OptimisationGeneration)
-          .where(OptimisationGeneration.job_id == bindparam("p_job_id"),
-                 OptimisationGeneration.generation == bindparam("p_generation"),
-                 OptimisationGeneration.status == "evaluating",
-                 ~exists().where(and_(EvaluationTask.job_id == bindparam("p_job_id"),
-                                      EvaluationTask.generation == bindparam("p_generation"),
-                                      EvaluationTask.done.is_(False))))
-          .values(status="evaluated", evaluated_at=bindparam("p_now"))
-          .returning(OptimisationGeneration.generation)
-          .execution_options(synchronize_session=False))
-
-
-_PRESENT = select(DesignEvaluation.design_key, DesignEvaluation.demise.is_not(None),
-                  DesignEvaluation.survivability.is_not(None)).where(
-    DesignEvaluation.scenario_key == bindparam("p_scenario_key"),
-    DesignEvaluation.design_key.in_(bindparam("p_keys", expanding=True)))
-
-
-def present(session: Session, scenario_key: str, keys: Iterable[str]) -> dict[str, tuple[bool, bool]]:
-    """Which halves the cache holds, per design key (without loading them)."""
+def _by_key(connection: Connection, statements: dict, scenario_key: str, keys: Iterable[str]):
+    statement = statements.get(connection.dialect.name, statements["default"])
     keys = sorted(set(keys))
-    out: dict[str, tuple[bool, bool]] = {}
     for start in range(0, len(keys), 500):
-        for key, demise, survivability in session.execute(
-                _PRESENT, {"p_scenario_key": scenario_key, "p_keys": keys[start:start + 500]}):
-            out[key] = (bool(demise), bool(survivability))
-    return out
+        yield from connection.execute(statement, {"p_scenario_key": scenario_key,
+                                                  "p_keys": keys[start:start + 500]})
 
 
-def cached(session: Session, scenario_key: str, keys: Iterable[str]) -> dict[str, DesignEvaluation]:
-    keys = sorted(set(keys))
-    rows: dict[str, DesignEvaluation] = {}
-    for start in range(0, len(keys), 500):
-        for row in session.scalars(_CACHED, {"p_scenario_key": scenario_key,
-                                             "p_keys": keys[start:start + 500]}):
-            rows[row.design_key] = row
-    return rows
+def scores(connection: Connection, scenario_key: str, keys: Iterable[str]) -> dict[str, Any]:
+    """Per design key: which halves the cache holds (``.demise``, ``.survivability``) and
+    their scores (``.liquid_mass_fraction``, ``.constraint_violation``,
+    ``.probability_of_no_penetration``), without loading the halves."""
+    return {row.design_key: row for row in _by_key(connection, _SCORES, scenario_key, keys)}
 
 
-def _store_halves(session: Session, scenario_key: str, half: str,
-                  values: list[tuple[str, dict]]) -> None:
-    """One multi-row upsert of one half of several designs (keys sorted: concurrent writers
-    lock rows in the same order)."""
+def halves(connection: Connection, scenario_key: str,
+           keys: Iterable[str]) -> dict[str, tuple[dict | None, dict | None]]:
+    """The cached (demise, survivability) halves, per design key."""
+    return {key: (d, s) for key, d, s in _by_key(connection, _HALVES, scenario_key, keys)}
+
+
+def _store_halves(connection: Connection, scenario_key: str, half: str,
+                  values: list[tuple[str, dict, dict]]) -> None:
+    """One multi-row upsert of one half of several designs with its scores, ``(design key,
+    half, scores)`` (keys sorted: concurrent writers lock rows in the same order)."""
     if not values:
         return
-    dialect = session.get_bind().dialect.name
-    insert = postgresql.insert if dialect == "postgresql" else sqlite.insert
+    dialect = connection.dialect.name
+    upsert = postgresql.insert if dialect == "postgresql" else sqlite.insert
     now = utcnow()
-    statement = insert(DesignEvaluation).values([
-        {"scenario_key": scenario_key, "design_key": key, "created_at": now, half: value}
-        for key, value in sorted(values, key=lambda kv: kv[0])])
-    session.execute(statement.on_conflict_do_update(
-        index_elements=["scenario_key", "design_key"], set_={half: statement.excluded[half]}))
+    statement = upsert(DesignEvaluation).values([
+        {"scenario_key": scenario_key, "design_key": key, "created_at": now, half: value} | scored
+        for key, value, scored in sorted(values, key=lambda row: row[0])])
+    columns = [half, *values[0][2]]
+    connection.execute(statement.on_conflict_do_update(
+        index_elements=["scenario_key", "design_key"],
+        set_={c: statement.excluded[c] for c in columns}))
 
 
-def complete(row: DesignEvaluation | None) -> bool:
-    return row is not None and row.demise is not None and row.survivability is not None
+def _half_scores(p: JobProblem, half: str, design: problem.Design, value: dict) -> dict:
+    if half == "demise":
+        lmf, violation = problem.demise_scores(p.context, design, value)
+        return {"liquid_mass_fraction": lmf, "constraint_violation": violation}
+    return {"probability_of_no_penetration": problem.survivability_score(value)}
 
 
 # -- the orchestrator's step -------------------------------------------------------------------
@@ -219,54 +264,59 @@ def step(job_id: str, generation: int, send: Send) -> None:
 
 def _step(job_id: str, generation: int, send: Send) -> None:
     to_send: list[tuple] = []
-    with session_scope() as session:
-        job = jobs.get_job(session, job_id)
-        if job is None or job.status in FINAL_STATUSES:
+    with session_scope(redoable=True) as session:
+        connection = session.connection()
+
+        def state(generation: int) -> list:
+            return connection.execute(_STATE, {"p_job_id": job_id,
+                                               "p_generations": [generation - 1, generation]}).all()
+
+        rows = state(generation)
+        if not rows or rows[0].job_status in FINAL_STATUSES:
             return
-        if job.cancel_requested:
+        if rows[0].cancel_requested:
             jobs.cancel_job(session, job_id)
             return
-        jobs.mark_running(session, job_id)
-        relaxed_commit(session)
-        p = job_problem(session, job)
-        progress = dict(job.progress or {"evaluations": 0, "cache_hits": 0})
+        p = job_problem(session, job_id)
+        progress = dict(rows[0].progress or {"evaluations": 0, "cache_hits": 0})
         while True:
-            record = session.get(OptimisationGeneration, (job_id, generation))
-            if record is not None and record.status == "final":  # finishing was interrupted
+            records = {r.generation: r._mapping for r in rows if r.generation is not None}
+            previous, record = records.get(generation - 1), records.get(generation)
+            hypervolume = previous["hypervolume"] if previous is not None else None
+            if record is not None and record["status"] == "final":  # finishing was interrupted
                 _finish(session, p, job_id, generation, progress)
                 return
             if record is None:
-                record = _create_record(session, p, job_id, generation)
-                if record is None:  # the final population: the job is done
-                    _finish(session, p, job_id, generation, _with_hypervolume(session, progress,
-                                                                              job_id, generation))
+                record, hypervolume, messages = _create_record(connection, p, job_id,
+                                                               generation, previous)
+                if record is None or record["status"] == "final":  # the job is done
+                    _finish(session, p, job_id, generation, progress)
                     return
-                to_send += _dispatch(session, p, job_id, record)
-                progress["evaluations"] += record.stats["evaluated"]
-                progress["cache_hits"] += record.stats["designs"] - record.stats["evaluated"]
-            if record.status != "evaluated":
+                to_send += messages
+                progress["evaluations"] += record["stats"]["evaluated"]
+                progress["cache_hits"] += record["stats"]["designs"] - record["stats"]["evaluated"]
+            if record["status"] != "evaluated":
                 break
             generation += 1  # everything was cached: go on without a round trip
-        progress |= {"generation": record.generation + 1, "generations": p.last_generation + 1}
-        jobs.set_progress(session, job_id, _with_hypervolume(session, progress, job_id,
-                                                            record.generation), commit=False)
+            rows = state(generation)
+        progress["generation"] = generation + 1
+        progress["generations"] = p.last_generation + 1
+        if hypervolume is not None:
+            progress["hypervolume"] = hypervolume
+        connection.execute(_JOB_PROGRESS, {"p_job_id": job_id, "p_progress": progress,
+                                           "p_now": utcnow()})
         session.commit()
     for args in to_send:
         send(*args)
 
 
-def _with_hypervolume(session: Session, progress: dict, job_id: str, generation: int) -> dict:
-    """The progress with the hypervolume of the last evaluated generation before this one."""
-    if generation > 0:
-        previous = session.get(OptimisationGeneration, (job_id, generation - 1))
-        if previous is not None and previous.hypervolume is not None:
-            progress = progress | {"hypervolume": previous.hypervolume}
-    return progress
-
-
-def _create_record(session: Session, p: JobProblem, job_id: str,
-                   generation: int) -> OptimisationGeneration | None:
+def _create_record(connection: Connection, p: JobProblem, job_id: str, generation: int,
+                   previous) -> tuple[dict | None, float | None, list[tuple]]:
+    """Write record ``generation`` (and the hypervolume of the one before); return it as a
+    mapping (None after a sweep's one generation), that hypervolume, and the evaluation
+    messages to send once committed."""
     started = time.perf_counter()
+    hypervolume = None
     if generation == 0:
         if p.kind == KIND_DESIGN_SWEEP:
             designs = problem.design_space(p.scenario, p.sweep_points)
@@ -276,95 +326,98 @@ def _create_record(session: Session, p: JobProblem, job_id: str,
             genes, rng_state = optimiser.initial_population(p.settings, p.bounds)
         population, fitness, candidates = genes, None, genes
     else:
-        previous = session.get(OptimisationGeneration, (job_id, generation - 1))
-        if previous is None or previous.status != "evaluated":
+        if previous is None or previous["status"] != "evaluated":
             raise NotReady(f"generation {generation - 1} of job {job_id} is not evaluated")
         if p.kind == KIND_DESIGN_SWEEP:  # one generation: the grid
-            return None
-        scores = _fitness(session, p, previous.candidates)
-        pool_scores = scores if generation == 1 else [*previous.population_fitness, *scores]
-        previous.hypervolume = hypervolume_of(pool_scores)
+            return None, None, []
+        scores = _fitness(connection, p, previous["candidates"])
+        pool_scores = scores if generation == 1 else [*previous["population_fitness"], *scores]
+        hypervolume = hypervolume_of(pool_scores)
+        connection.execute(_SET_HYPERVOLUME, {"p_job_id": job_id, "p_generation": generation - 1,
+                                              "p_hypervolume": hypervolume})
         if generation == 1:  # P_0 was the candidate set itself
-            parents, parent_scores, offspring, offspring_scores = previous.candidates, scores, [], []
+            parents, parent_scores, offspring, offspring_scores = previous["candidates"], scores, [], []
         else:
-            parents, parent_scores = previous.population, previous.population_fitness
-            offspring, offspring_scores = previous.candidates, scores
+            parents, parent_scores = previous["population"], previous["population_fitness"]
+            offspring, offspring_scores = previous["candidates"], scores
         if generation > p.last_generation:  # survivors only: the final population
             chosen = optimiser.select_survivors(p.settings, p.bounds, parents, parent_scores,
                                                 offspring, offspring_scores)
             pool = [*parents, *offspring]
-            _store_record(session, p, job_id, generation, [pool[i] for i in chosen],
-                          [list(pool_scores[i]) for i in chosen], [], previous.rng_state,
-                          status="final", stats={"step_s": time.perf_counter() - started})
-            return None
+            record = _record(job_id, generation, "final", [pool[i] for i in chosen],
+                             [list(pool_scores[i]) for i in chosen], [], previous["rng_state"],
+                             {"step_s": time.perf_counter() - started})
+            connection.execute(_INSERT_RECORD, record)
+            return record, hypervolume, []
         nxt = optimiser.next_generation(p.settings, p.bounds, parents, parent_scores, offspring,
-                                        offspring_scores, previous.rng_state)
+                                        offspring_scores, previous["rng_state"])
         population, fitness = nxt.population, [list(f) for f in nxt.fitness]
         candidates, rng_state = nxt.offspring, nxt.rng_state
-    return _store_record(session, p, job_id, generation, population, fitness, candidates,
-                         rng_state, status="evaluating",
-                         stats={"step_s": time.perf_counter() - started})
+    tasks, stats = _dispatch(connection, p, job_id, generation, candidates)
+    stats["step_s"] = time.perf_counter() - started
+    record = _record(job_id, generation, "evaluating" if tasks else "evaluated", population,
+                     fitness, candidates, rng_state, stats)
+    connection.execute(_INSERT_RECORD, record)
+    if tasks:
+        connection.execute(_INSERT_TASKS, tasks)
+    return record, hypervolume, [(EVALUATE_TASKS[t["kind"]], job_id, generation, t["kind"],
+                                  t["chunk"]) for t in tasks]
 
 
-def _store_record(session, p, job_id, generation, population, fitness, candidates, rng_state,
-                  status, stats) -> OptimisationGeneration:
-    record = OptimisationGeneration(
-        job_id=job_id, generation=generation, status=status, population=population,
-        population_fitness=fitness, candidates=candidates, rng_state=rng_state, stats=stats, created_at=utcnow())
-    session.add(record)
-    session.flush()
-    return record
+def _record(job_id, generation, status, population, fitness, candidates, rng_state,
+            stats) -> dict:
+    now = utcnow()
+    return {"job_id": job_id, "generation": generation, "status": status,
+            "population": population, "population_fitness": fitness, "candidates": candidates,
+            "rng_state": rng_state, "hypervolume": None, "stats": stats, "created_at": now,
+            "tasks_left": stats.get("tasks", 0),
+            "evaluated_at": None if status == "evaluating" else now}
 
 
-def _dispatch(session: Session, p: JobProblem, job_id: str,
-              record: OptimisationGeneration) -> list[tuple]:
-    """Chunk the candidates missing from the cache into tasks; mark the generation evaluated
-    at once when nothing is missing."""
-    designs = {d.key(): d for d in p.designs(record.candidates)}
-    have = present(session, p.key, designs)
+def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: int,
+              candidates: list) -> tuple[list[dict], dict]:
+    """The evaluation tasks of the candidates missing from the cache (rows to insert), and
+    the generation's counts."""
+    designs = {d.key(): d for d in p.designs(candidates)}
+    cache = scores(connection, p.key, designs)
+    have = {k: (row.demise, row.survivability) for k, row in cache.items()}
     settings = get_settings()
-    messages = []
+    tasks: list[dict] = []
+    now = utcnow()
     for index, half in enumerate(HALVES):
         missing = [d.to_dict() for k, d in sorted(designs.items())
                    if settings.dispatch_cached_designs or not have.get(k, (False, False))[index]]
         # round-robin: chunks of equal size, and equal mixes of cheap and costly designs
         chunks = min(settings.evaluation_tasks_per_queue, len(missing))
-        for chunk in range(chunks):
-            session.add(EvaluationTask(job_id=job_id, generation=record.generation, kind=half,
-                                       chunk=chunk, design_keys=missing[chunk::chunks],
-                                       done=False, sent_at=utcnow()))
-            messages.append((EVALUATE_TASKS[half], job_id, record.generation, half, chunk))
-    record.stats = (record.stats or {}) | {
-        "designs": len(record.candidates), "unique": len(designs),
-        "cached": sum(all(have.get(k, (False, False))) for k in designs),
-        "evaluated": sum(not all(have.get(k, (False, False))) for k in designs),
-        "tasks": len(messages)}
-    if not messages:
-        record.status = "evaluated"
-        record.evaluated_at = utcnow()
-    session.flush()
-    return messages
+        tasks += [{"job_id": job_id, "generation": generation, "kind": half, "chunk": chunk,
+                   "design_keys": missing[chunk::chunks], "done": False, "sent_at": now,
+                   "finished_at": None, "compute_s": None} for chunk in range(chunks)]
+    cached_count = sum(all(have.get(k, (False, False))) for k in designs)
+    stats = {"designs": len(candidates), "unique": len(designs), "cached": cached_count,
+             "evaluated": len(designs) - cached_count, "tasks": len(tasks)}
+    return tasks, stats
 
 
-def _fitness(session: Session, p: JobProblem, genes: list[list[float]]) -> list[list[float]]:
+def _fitness(connection: Connection, p: JobProblem, genes: list[list[float]]) -> list[list[float]]:
     """(LMF, PNP, constraint violation) of each gene vector, from the cache, in gene order."""
-    designs = p.designs(genes)
-    rows = cached(session, p.key, (d.key() for d in designs))
+    keys = [d.key() for d in p.designs(genes)]
+    cache = scores(connection, p.key, keys)
     out = []
-    for design in designs:
-        row = rows.get(design.key())
-        if not complete(row):
-            raise RuntimeError(f"design {design.key()} has no complete evaluation")
-        out.append(problem.fitness(problem.combine(p.context, design, row.demise,
-                                                   row.survivability)))
+    for key in keys:
+        row = cache.get(key)
+        if row is None or not (row.demise and row.survivability):
+            raise RuntimeError(f"design {key} has no complete evaluation")
+        out.append(problem.scored_fitness(p.scenario, row.liquid_mass_fraction,
+                                          row.constraint_violation,
+                                          row.probability_of_no_penetration))
     return out
 
 
-def _rows(session: Session, p: JobProblem, genes: list[list[float]]) -> list[dict]:
+def _rows(connection: Connection, p: JobProblem, genes: list[list[float]]) -> list[dict]:
     designs = {d.key(): d for d in p.designs(genes)}
-    cache = cached(session, p.key, designs)
-    return [problem.combine(p.context, d, cache[k].demise, cache[k].survivability)
-            for k, d in designs.items() if complete(cache.get(k))]
+    cache = halves(connection, p.key, designs)
+    return [problem.combine(p.context, d, *cache[k]) for k, d in designs.items()
+            if k in cache and None not in cache[k]]
 
 
 def front_of(rows: list[dict]) -> list[dict]:
@@ -406,10 +459,10 @@ def _finish(session: Session, p: JobProblem, job_id: str, generation: int,
 
     if p.kind == KIND_DESIGN_SWEEP:
         record = session.get(OptimisationGeneration, (job_id, 0))
-        rows = _rows(session, p, record.candidates)
+        rows = _rows(session.connection(), p, record.candidates)
     else:
         record = session.get(OptimisationGeneration, (job_id, generation))
-        rows = _rows(session, p, record.population)
+        rows = _rows(session.connection(), p, record.population)
     front = front_of(rows)
     job = jobs.get_job(session, job_id)
     counts = progress | {"generation": p.last_generation + 1,
@@ -436,35 +489,38 @@ def evaluate_chunk(job_id: str, generation: int, half: str, chunk: int, send: Se
     """Evaluate one half of a chunk of designs, record it, and hand off if it was the last:
     one transaction, so a task killed midway leaves nothing behind but an undone task."""
     ids = {"p_job_id": job_id, "p_generation": generation, "p_kind": half, "p_chunk": chunk}
-    with session_scope() as session:
-        row = session.execute(_TASK, ids).first()
-        if row is None or row.Job.status in FINAL_STATUSES:
+    with session_scope(redoable=True) as session:
+        connection = session.connection()
+        row = connection.execute(_TASK, ids).first()
+        if row is None or row.status in FINAL_STATUSES:
             return  # done already (a redelivery), or the job is over
-        relaxed_commit(session)
-        p = job_problem(session, row.Job)
+        p = job_problem(session, job_id)
         started = time.perf_counter()
         designs = [problem.Design(**d) for d in row.design_keys]
-        have = cached(session, p.key, (d.key() for d in designs))
+        have = scores(connection, p.key, (d.key() for d in designs))
         evaluate = problem.evaluate_demise if half == "demise" else problem.evaluate_survivability
-        _store_halves(session, p.key, half, [
-            (d.key(), evaluate(p.context, d)) for d in designs
-            if have.get(d.key()) is None or getattr(have[d.key()], half) is None])
-        flipped = session.execute(_FLIP, ids | {
+        values = []
+        for design in designs:
+            if design.key() not in have or not getattr(have[design.key()], half):
+                value = evaluate(p.context, design)
+                values.append((design.key(), value, _half_scores(p, half, design, value)))
+        _store_halves(connection, p.key, half, values)
+        flipped = connection.execute(_FLIP, ids | {
             "p_now": utcnow(), "p_compute_s": time.perf_counter() - started}).first()
-        handed_off = flipped is not None and hand_off(session, job_id, generation)
+        handed_off = flipped is not None and count_down(connection, job_id, generation)
         session.commit()
     if handed_off:
         send(STEP_TASK, job_id, generation + 1)
 
 
-def hand_off(session: Session, job_id: str, generation: int) -> bool:
-    """Mark the generation evaluated if no task of it is left; True for the one caller that
-    did it. The generation's row is locked first, so of concurrent last tasks the one that
-    gets the lock second counts after the first has committed (PostgreSQL read committed;
-    SQLite serialises writers). The caller commits."""
-    ids = {"p_job_id": job_id, "p_generation": generation}
-    session.execute(_LOCK_GENERATION, ids)
-    return session.execute(_CLAIM, ids | {"p_now": utcnow()}).first() is not None
+def count_down(connection: Connection, job_id: str, generation: int) -> bool:
+    """Count a task of the generation done; True for the one caller whose count reached 0,
+    which marks the generation evaluated. PostgreSQL makes concurrent updates of the row wait
+    for each other and re-reads it after the first commits (read committed); SQLite serialises
+    writers. The caller commits, with its own task's flip, so a task counts exactly once."""
+    row = connection.execute(_COUNT_DOWN, {"p_job_id": job_id, "p_generation": generation,
+                                           "p_now": utcnow()}).first()
+    return row is not None and row.tasks_left == 0
 
 
 # -- the reconciler --------------------------------------------------------------------------
@@ -474,7 +530,7 @@ def reconcile(send: Send, stale_s: float | None = None) -> dict[str, int]:
     stale_s = get_settings().reconcile_stale_s if stale_s is None else stale_s
     cutoff = utcnow() - timedelta(seconds=stale_s)
     counts = {"tasks": 0, "steps": 0}
-    with session_scope() as session:
+    with session_scope(redoable=True) as session:
         active = session.scalars(select(Job).where(
             Job.kind.in_((KIND_OPTIMISATION, KIND_DESIGN_SWEEP)),
             Job.status.in_(("queued", "running")))).all()
@@ -492,16 +548,10 @@ def reconcile(send: Send, stale_s: float | None = None) -> dict[str, int]:
                     send(STEP_TASK, job.id, latest.generation + 1)
                     counts["steps"] += 1
                 continue
+            # evaluating: its undone tasks (the count reaches 0 with the last one's commit)
             outstanding = session.scalars(select(EvaluationTask).where(
                 EvaluationTask.job_id == job.id, EvaluationTask.generation == latest.generation,
                 EvaluationTask.done.is_(False))).all()
-            if not outstanding:
-                handed_off = hand_off(session, job.id, latest.generation)
-                session.commit()
-                if handed_off:
-                    send(STEP_TASK, job.id, latest.generation + 1)
-                    counts["steps"] += 1
-                continue
             for task in outstanding:
                 if task.sent_at < cutoff:
                     task.sent_at = utcnow()

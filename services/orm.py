@@ -111,6 +111,9 @@ class OptimisationGeneration(Base):
     rng_state: Mapped[list] = mapped_column(JSONType)
     hypervolume: Mapped[float | None] = mapped_column(Float, nullable=True)
     stats: Mapped[dict | None] = mapped_column(JSONType, nullable=True)
+    #: evaluation tasks not yet done: each task's commit counts itself down once; the one that
+    #: reaches 0 marks the generation evaluated and sends the next step (the hand-off)
+    tasks_left: Mapped[int] = mapped_column(Integer, default=0)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
     evaluated_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
 
@@ -143,4 +146,9 @@ class DesignEvaluation(Base):
     design_key: Mapped[str] = mapped_column(String(200), primary_key=True)
     demise: Mapped[dict | None] = mapped_column(JSONType, nullable=True)
     survivability: Mapped[dict | None] = mapped_column(JSONType, nullable=True)
+    # What the optimiser reads of each half (tank_problem.demise_scores and
+    # survivability_score), so a step loads three floats per design, not two documents.
+    liquid_mass_fraction: Mapped[float | None] = mapped_column(Float, nullable=True)
+    constraint_violation: Mapped[float | None] = mapped_column(Float, nullable=True)
+    probability_of_no_penetration: Mapped[float | None] = mapped_column(Float, nullable=True)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)

@@ -153,7 +153,7 @@ from services.survivability import (
 
 #: Bump when the evaluation of a design changes (model or formula): part of scenario_key, so
 #: cached designs of an older problem are not reused.
-PROBLEM_VERSION = 1
+PROBLEM_VERSION = 2  # 2: the design cache stores the halves' scores
 
 #: MODELS.md 6.4: safety factor on the ultimate strength in the storage-pressure formulas.
 SAFETY_FACTOR = 1.5
@@ -392,9 +392,12 @@ class Design:
             raise ValueError("thickness_mm must be a positive number")
         object.__setattr__(self, "tanks", tanks)
         object.__setattr__(self, "thickness_mm", round(t, THICKNESS_DECIMALS) + 0.0)
+        # formatted once: the orchestrator looks designs up by key several times per step
+        object.__setattr__(self, "_key", f"{self.material}|{self.shape}|{tanks}|"
+                                         f"{self.thickness_mm:.{THICKNESS_DECIMALS}f}")
 
     def key(self) -> str:
-        return f"{self.material}|{self.shape}|{self.tanks}|{self.thickness_mm:.{THICKNESS_DECIMALS}f}"
+        return self._key
 
     def to_dict(self) -> dict:
         # not dataclasses.asdict: it deep-copies, and the orchestrator calls this per design
@@ -836,19 +839,47 @@ def constraint_terms(ctx: ProblemContext, sizing: TankSizing,
     return out
 
 
+def demise_scores(ctx: ProblemContext, design: Design,
+                  demise_half: Mapping[str, Any]) -> tuple[float | None, float]:
+    """What the optimiser needs of the demise half: (LMF, or None when the layout does not fit;
+    the constraint violation). The violation needs the sizing and the impact energy only, and
+    both are fixed by the scenario key, so it is computed once, with the half."""
+    sizing = tank_sizing(ctx, design)
+    if sizing.fits and not demise_half.get("feasible"):
+        raise ValueError(f"design {design.key()} fits but its demise half says it does not "
+                         "(a half from another scenario?)")
+    energy = demise_half["impact_energy_j"] if sizing.fits else None
+    lmf = demise_half["liquid_mass_fraction"] if sizing.fits else None
+    return lmf, float(sum(constraint_terms(ctx, sizing, energy).values()))
+
+
+def survivability_score(survivability_half: Mapping[str, Any]) -> float | None:
+    """What the optimiser needs of the survivability half: PNP (None when it does not fit)."""
+    return survivability_half.get("probability_of_no_penetration")
+
+
+def scored_fitness(scenario: Scenario, lmf: float | None, violation: float,
+                   pnp: float | None) -> list[float]:
+    """[LMF, PNP (ranked on the objectives' grid), violation]: what NSGA-II compares. A layout
+    that does not fit scores [0, 0] and its violation."""
+    if lmf is None or pnp is None:
+        return [0.0, 0.0, violation]
+    o = scenario.objectives
+    return [ranked(lmf, o.lmf_resolution), ranked(pnp, o.pnp_resolution), violation]
+
+
 def combine(ctx: ProblemContext, design: Design, demise_half: Mapping[str, Any],
             survivability_half: Mapping[str, Any]) -> dict:
     """The evaluated design: the issue's ``demisurv evaluate`` fields, the variables,
     ``objectives`` [LMF, PNP] (maximised) and ``constraint_violation`` (module docstring)."""
     sizing = tank_sizing(ctx, design)
     fits = sizing.fits
-    if fits and not (demise_half.get("feasible") and survivability_half.get("feasible")):
-        raise ValueError(f"design {design.key()} fits but a half says it does not "
-                         "(halves from another scenario?)")
-    lmf = demise_half["liquid_mass_fraction"] if fits else None
-    pnp = survivability_half["probability_of_no_penetration"] if fits else None
-    energy = demise_half["impact_energy_j"] if fits else None
-    cv = float(sum(constraint_terms(ctx, sizing, energy).values()))
+    if fits and not survivability_half.get("feasible"):
+        raise ValueError(f"design {design.key()} fits but its survivability half says it does "
+                         "not (a half from another scenario?)")
+    lmf, cv = demise_scores(ctx, design, demise_half)
+    pnp = survivability_score(survivability_half) if fits else None
+    *objectives, _ = scored_fitness(ctx.scenario, lmf, cv, pnp)
     return {
         "feasible": cv == 0.0,
         "liquid_mass_fraction": lmf,
@@ -857,12 +888,10 @@ def combine(ctx: ProblemContext, design: Design, demise_half: Mapping[str, Any],
         "propellant_mass_kg": ctx.propellant_mass_kg,
         "mass_ratio": sizing.mass_ratio,
         "max_pressure_mpa": sizing.max_pressure_mpa,
-        "impact_energy_j": energy,
+        "impact_energy_j": demise_half["impact_energy_j"] if fits else None,
         "casualty_area_m2": demise_half["casualty_area_m2"] if fits else None,
         **design.to_dict(),
-        "objectives": ([ranked(lmf, ctx.scenario.objectives.lmf_resolution),
-                        ranked(pnp, ctx.scenario.objectives.pnp_resolution)]
-                       if fits else [0.0, 0.0]),
+        "objectives": objectives,
         "constraint_violation": cv,
     }
 

@@ -1,0 +1,54 @@
+"""design cache: the scores the optimiser reads, beside each half; the generation's count of
+undone tasks (the hand-off); generation documents stored uncompressed
+
+Revision ID: 0004
+Revises: 0003
+Create Date: 2026-12-14
+"""
+import sqlalchemy as sa
+from alembic import op
+
+revision = "0004"
+down_revision = "0003"
+branch_labels = None
+depends_on = None
+
+COLUMNS = ("liquid_mass_fraction", "constraint_violation", "probability_of_no_penetration")
+# Documents of a few kB written once per generation or task: PostgreSQL compresses values over
+# 2 kB (pglz), which took 2.3 ms of a generation's 27 kB record against 0.3 ms stored as is.
+UNCOMPRESSED = {"optimisation_generations": ("population", "population_fitness", "candidates",
+                                             "rng_state"),
+                "evaluation_tasks": ("design_keys",)}
+
+
+def _storage(kind: str) -> None:
+    if op.get_bind().dialect.name != "postgresql":
+        return
+    for table, columns in UNCOMPRESSED.items():
+        op.execute(f"ALTER TABLE {table} " + ", ".join(
+            f"ALTER COLUMN {c} SET STORAGE {kind}" for c in columns))
+
+
+def upgrade() -> None:
+    # rows written before these columns have none: tank_problem.PROBLEM_VERSION 2 keys them
+    # out of every lookup, so they are only ever evaluated again, never read half-scored
+    with op.batch_alter_table("design_evaluations") as batch:
+        for name in COLUMNS:
+            batch.add_column(sa.Column(name, sa.Float, nullable=True))
+    with op.batch_alter_table("optimisation_generations") as batch:
+        batch.add_column(sa.Column("tasks_left", sa.Integer, nullable=False, server_default="0"))
+    # a generation under evaluation while this runs: its count is its tasks not yet done
+    op.execute("UPDATE optimisation_generations SET tasks_left = (SELECT count(*) FROM "
+               "evaluation_tasks t WHERE t.job_id = optimisation_generations.job_id AND "
+               "t.generation = optimisation_generations.generation AND NOT t.done) "
+               "WHERE status = 'evaluating'")
+    _storage("EXTERNAL")
+
+
+def downgrade() -> None:
+    _storage("EXTENDED")
+    with op.batch_alter_table("optimisation_generations") as batch:
+        batch.drop_column("tasks_left")
+    with op.batch_alter_table("design_evaluations") as batch:
+        for name in reversed(COLUMNS):
+            batch.drop_column(name)
