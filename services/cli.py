@@ -236,18 +236,17 @@ def cmd_api(args: argparse.Namespace) -> int:
 
 
 def cmd_worker(args: argparse.Namespace) -> int:
+    from services.queue import worker_argv
     from services.settings import QUEUES, get_settings
 
     queues = args.queues or ",".join(QUEUES)
     unknown = set(queues.split(",")) - set(QUEUES)
     if unknown:
         raise BadInput([f"--queues: unknown queue(s) {sorted(unknown)}; known: {list(QUEUES)}"])
-    argv = [sys.executable, "-m", "celery", "-A", "workers.celery_app", "worker", "-Q", queues,
-            "--concurrency", str(args.concurrency), "--loglevel", args.log_level,
-            "--hostname", f"{args.name}@%h"]
     if args.beat:  # the reconciler's schedule; run it in one orchestrator worker
         os.makedirs(get_settings().data_dir, exist_ok=True)
-        argv += ["--beat"]
+    argv = [sys.executable, "-m", "celery", *worker_argv(queues, args.concurrency, args.log_level,
+                                                          f"{args.name}@%h", args.beat)]
     os.execv(sys.executable, argv)  # the worker replaces this process (signals reach it)
     return 0
 
@@ -309,7 +308,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--log-level", default="info")
     p = add("worker", cmd_worker, "run a Celery worker on some queues")
     p.add_argument("--queues", help="comma-separated: demise,survivability,orchestrator")
-    p.add_argument("--concurrency", type=int, default=1)
+    p.add_argument("--concurrency", type=int, default=1,
+                   help="task processes: 1 runs the solo pool, more the prefork pool")
     p.add_argument("--name", default="worker")
     p.add_argument("--beat", action="store_true",
                    help="also run the periodic reconciler (one orchestrator worker per stack)")

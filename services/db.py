@@ -7,11 +7,16 @@ import threading
 from contextlib import contextmanager
 from typing import Iterator
 
+import orjson
 from sqlalchemy import create_engine, event, text
 from sqlalchemy.engine import Engine
 from sqlalchemy.orm import Session
 
 from services.settings import get_settings
+
+def _dumps(value) -> str:
+    return orjson.dumps(value, option=orjson.OPT_SERIALIZE_NUMPY).decode()
+
 
 _engines: dict[tuple[int, str], Engine] = {}
 _lock = threading.Lock()
@@ -36,9 +41,13 @@ def make_engine(url: str, redoable: bool = False) -> Engine:
     if redoable:
         # See session_scope(redoable=True): commits that return before their WAL record is on
         # disk, and no ping per checkout (a connection the server dropped fails its task, which
-        # is retried on a fresh one): two of a generation's dozen round trips each.
+        # is retried on a fresh one): two of a generation's dozen round trips each. orjson
+        # writes and reads a generation's 27 kB of genes and RNG state in 0.2 ms (json: 2 ms);
+        # what it writes is checked finite where it is made (optimiser, evaluate_chunk), as
+        # orjson would write NaN as null.
         return create_engine(url, pool_size=pool, max_overflow=pool,
-                             connect_args={"options": "-c synchronous_commit=off"})
+                             connect_args={"options": "-c synchronous_commit=off"},
+                             json_serializer=_dumps, json_deserializer=orjson.loads)
     return create_engine(url, pool_pre_ping=True, pool_size=pool, max_overflow=pool)
 
 

@@ -14,6 +14,7 @@ import time
 import urllib.request
 
 from services.migrate import upgrade
+from services.queue import worker_argv
 from services.settings import QUEUES, get_settings
 
 STOP_TIMEOUT_S = 15.0
@@ -55,9 +56,9 @@ def run_embedded(host: str | None = None, port: int | None = None) -> int:
     python = sys.executable
     # Each child in its own session: the shutdown order is ours, not the terminal's.
     worker = subprocess.Popen(
-        [python, "-m", "celery", "-A", "workers.celery_app", "worker", "-Q", ",".join(QUEUES),
-         "--concurrency", str(settings.worker_concurrency), "--loglevel", "WARNING",
-         "--hostname", "embedded@%h", "--beat"], env=env, start_new_session=True)
+        [python, "-m", "celery", *worker_argv(",".join(QUEUES), settings.worker_concurrency,
+                                              "WARNING", "embedded@%h", beat=True)],
+        env=env, start_new_session=True)
     api = subprocess.Popen(
         [python, "-m", "uvicorn", "--factory", "api.main:create_app", "--host", host,
          "--port", str(port), "--log-level", "warning"], env=env, start_new_session=True)

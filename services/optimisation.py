@@ -28,6 +28,7 @@ A design-space sweep is the same machine with one generation whose candidates ar
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections import OrderedDict
 from datetime import timedelta
@@ -238,7 +239,25 @@ def _store_halves(connection: Connection, scenario_key: str, half: str,
         set_={c: statement.excluded[c] for c in columns}))
 
 
+def _non_finite(value: Any, path: str = "") -> str | None:
+    """The path of a NaN or infinite number in a half, if any (JSON has none: the hot path's
+    orjson would write null, so a model that returns one fails its job instead)."""
+    if isinstance(value, float):
+        return None if math.isfinite(value) else path or "value"
+    items = (value.items() if isinstance(value, dict)
+             else enumerate(value) if isinstance(value, list) else ())
+    for key, item in items:
+        found = _non_finite(item, f"{path}.{key}" if path else str(key))
+        if found:
+            return found
+    return None
+
+
 def _half_scores(p: JobProblem, half: str, design: problem.Design, value: dict) -> dict:
+    bad = _non_finite(value)
+    if bad:
+        raise ValueError(f"the {half} model returned a non-finite {bad} for design "
+                         f"{design.key()}: {value}")
     if half == "demise":
         lmf, violation = problem.demise_scores(p.context, design, value)
         return {"liquid_mass_fraction": lmf, "constraint_violation": violation}

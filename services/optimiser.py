@@ -80,7 +80,7 @@ global :mod:`random` module, so each call installs the job's state in the global
 runs the DEAP calls, reads the state back and restores the caller's global state (a module lock
 serialises concurrent callers within a process; code in *other* threads that draws from the
 global ``random`` during a step would interleave, so run steps in tasks that run one at a time
-per worker process, as Celery's prefork pool does). Same settings, bounds, seed, inputs ->
+per worker process, as Celery's solo and prefork pools do). Same settings, bounds, seed, inputs ->
 same outputs bit for bit, in any process (with the same Python and DEAP versions, as every
 worker of a deployment has): nothing depends on hash seeds, set order, time or arrival order.
 The caller must give fitness aligned with the genes it was given and keep the order of the

@@ -78,6 +78,19 @@ def make_celery(settings: Settings | None = None) -> Celery:
     return app
 
 
+def worker_argv(queues: str, concurrency: int, log_level: str, hostname: str,
+                beat: bool = False) -> list[str]:
+    """The ``celery worker`` command line. One process (``--concurrency 1``) runs the solo
+    pool: its tasks run in the process that reads the queue, without prefork's hand-over to a
+    pool child and back (about 1.5 ms per task, several times per optimisation generation). A
+    killed solo worker's task is redelivered like a killed prefork worker's: it was not
+    acknowledged (acks_late), and the reconciler re-sends it."""
+    pool = "solo" if concurrency == 1 else "prefork"
+    return (["-A", "workers.celery_app", "worker", "-Q", queues, "--pool", pool,
+             "--concurrency", str(concurrency), "--loglevel", log_level, "--hostname", hostname]
+            + (["--beat"] if beat else []))
+
+
 def send(app: Celery, task_name: str, *args) -> None:
     """Send a task by name to its declared queue (the gateway never imports task bodies)."""
     queue = TASKS[task_name]

@@ -1,5 +1,5 @@
 """design cache: the scores the optimiser reads, beside each half; the generation's count of
-undone tasks (the hand-off); generation documents stored uncompressed
+undone tasks (the hand-off); the optimisation's documents as json, stored uncompressed
 
 Revision ID: 0004
 Revises: 0003
@@ -14,6 +14,11 @@ branch_labels = None
 depends_on = None
 
 COLUMNS = ("liquid_mass_fraction", "constraint_violation", "probability_of_no_penetration")
+# Read and written whole, never queried inside: json keeps the text, jsonb parses every number.
+DOCUMENTS = {"optimisation_generations": ("population", "population_fitness", "candidates",
+                                          "rng_state", "stats"),
+             "evaluation_tasks": ("design_keys",),
+             "design_evaluations": ("demise", "survivability")}
 # Documents of a few kB written once per generation or task: PostgreSQL compresses values over
 # 2 kB (pglz), which took 2.3 ms of a generation's 27 kB record against 0.3 ms stored as is.
 UNCOMPRESSED = {"optimisation_generations": ("population", "population_fitness", "candidates",
@@ -21,12 +26,13 @@ UNCOMPRESSED = {"optimisation_generations": ("population", "population_fitness",
                 "evaluation_tasks": ("design_keys",)}
 
 
-def _storage(kind: str) -> None:
+def _alter(columns: dict[str, tuple[str, ...]], clause: str) -> None:
+    """ALTER COLUMN <c> <clause> on PostgreSQL (SQLite keeps JSON as text, uncompressed)."""
     if op.get_bind().dialect.name != "postgresql":
         return
-    for table, columns in UNCOMPRESSED.items():
+    for table, names in columns.items():
         op.execute(f"ALTER TABLE {table} " + ", ".join(
-            f"ALTER COLUMN {c} SET STORAGE {kind}" for c in columns))
+            f"ALTER COLUMN {c} {clause.format(c=c)}" for c in names))
 
 
 def upgrade() -> None:
@@ -42,11 +48,13 @@ def upgrade() -> None:
                "evaluation_tasks t WHERE t.job_id = optimisation_generations.job_id AND "
                "t.generation = optimisation_generations.generation AND NOT t.done) "
                "WHERE status = 'evaluating'")
-    _storage("EXTERNAL")
+    _alter(DOCUMENTS, "TYPE json USING {c}::json")
+    _alter(UNCOMPRESSED, "SET STORAGE EXTERNAL")
 
 
 def downgrade() -> None:
-    _storage("EXTENDED")
+    _alter(UNCOMPRESSED, "SET STORAGE EXTENDED")
+    _alter(DOCUMENTS, "TYPE jsonb USING {c}::jsonb")
     with op.batch_alter_table("optimisation_generations") as batch:
         batch.drop_column("tasks_left")
     with op.batch_alter_table("design_evaluations") as batch:
