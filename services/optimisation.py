@@ -146,10 +146,6 @@ _JOB_PROGRESS = (update(_jobs)
                                                   bindparam("p_now", type_=UTCDateTime)),
                          updated_at=bindparam("p_now", type_=UTCDateTime)))
 _INSERT_RECORD = insert(_generations)
-_SET_HYPERVOLUME = (update(_generations)
-                    .where(_generations.c.job_id == bindparam("p_job_id"),
-                           _generations.c.generation == bindparam("p_generation"))
-                    .values(hypervolume=bindparam("p_hypervolume")))
 _INSERT_TASKS = insert(_tasks)
 
 
@@ -301,13 +297,11 @@ def _step(job_id: str, generation: int, send: Send) -> None:
         while True:
             records = {r.generation: r._mapping for r in rows if r.generation is not None}
             previous, record = records.get(generation - 1), records.get(generation)
-            hypervolume = previous["hypervolume"] if previous is not None else None
             if record is not None and record["status"] == "final":  # finishing was interrupted
                 _finish(session, p, job_id, generation, progress)
                 return
             if record is None:
-                record, hypervolume, messages = _create_record(connection, p, job_id,
-                                                               generation, previous)
+                record, messages = _create_record(connection, p, job_id, generation, previous)
                 if record is None or record["status"] == "final":  # the job is done
                     _finish(session, p, job_id, generation, progress)
                     return
@@ -320,8 +314,8 @@ def _step(job_id: str, generation: int, send: Send) -> None:
             rows = state(generation)
         progress["generation"] = generation + 1
         progress["generations"] = p.last_generation + 1
-        if hypervolume is not None:
-            progress["hypervolume"] = hypervolume
+        if record["hypervolume"] is not None:
+            progress["hypervolume"] = record["hypervolume"]
         connection.execute(_JOB_PROGRESS, {"p_job_id": job_id, "p_progress": progress,
                                            "p_now": utcnow()})
         session.commit()
@@ -330,12 +324,10 @@ def _step(job_id: str, generation: int, send: Send) -> None:
 
 
 def _create_record(connection: Connection, p: JobProblem, job_id: str, generation: int,
-                   previous) -> tuple[dict | None, float | None, list[tuple]]:
-    """Write record ``generation`` (and the hypervolume of the one before); return it as a
-    mapping (None after a sweep's one generation), that hypervolume, and the evaluation
-    messages to send once committed."""
+                   previous) -> tuple[dict | None, list[tuple]]:
+    """Write record ``generation``; return it as a mapping (None after a sweep's one
+    generation) and the evaluation messages to send once committed."""
     started = time.perf_counter()
-    hypervolume = None
     if generation == 0:
         if p.kind == KIND_DESIGN_SWEEP:
             designs = problem.design_space(p.scenario, p.sweep_points)
@@ -348,12 +340,9 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
         if previous is None or previous["status"] != "evaluated":
             raise NotReady(f"generation {generation - 1} of job {job_id} is not evaluated")
         if p.kind == KIND_DESIGN_SWEEP:  # one generation: the grid
-            return None, None, []
-        scores = _fitness(connection, p, previous["candidates"])
+            return None, []
+        scores = _fitness(connection, p, previous["candidate_keys"])
         pool_scores = scores if generation == 1 else [*previous["population_fitness"], *scores]
-        hypervolume = hypervolume_of(pool_scores)
-        connection.execute(_SET_HYPERVOLUME, {"p_job_id": job_id, "p_generation": generation - 1,
-                                              "p_hypervolume": hypervolume})
         if generation == 1:  # P_0 was the candidate set itself
             parents, parent_scores, offspring, offspring_scores = previous["candidates"], scores, [], []
         else:
@@ -364,40 +353,45 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
                                                 offspring, offspring_scores)
             pool = [*parents, *offspring]
             record = _record(job_id, generation, "final", [pool[i] for i in chosen],
-                             [list(pool_scores[i]) for i in chosen], [], previous["rng_state"],
-                             {"step_s": time.perf_counter() - started})
+                             [list(pool_scores[i]) for i in chosen], [], [],
+                             previous["rng_state"], {"step_s": time.perf_counter() - started})
             connection.execute(_INSERT_RECORD, record)
-            return record, hypervolume, []
+            return record, []
         nxt = optimiser.next_generation(p.settings, p.bounds, parents, parent_scores, offspring,
                                         offspring_scores, previous["rng_state"])
         population, fitness = nxt.population, [list(f) for f in nxt.fitness]
         candidates, rng_state = nxt.offspring, nxt.rng_state
-    tasks, stats = _dispatch(connection, p, job_id, generation, candidates)
+    keys, tasks, stats = _dispatch(connection, p, job_id, generation, candidates)
     stats["step_s"] = time.perf_counter() - started
     record = _record(job_id, generation, "evaluating" if tasks else "evaluated", population,
-                     fitness, candidates, rng_state, stats)
+                     fitness, candidates, keys, rng_state, stats)
     connection.execute(_INSERT_RECORD, record)
     if tasks:
         connection.execute(_INSERT_TASKS, tasks)
-    return record, hypervolume, [(EVALUATE_TASKS[t["kind"]], job_id, generation, t["kind"],
-                                  t["chunk"]) for t in tasks]
+    return record, [(EVALUATE_TASKS[t["kind"]], job_id, generation, t["kind"], t["chunk"])
+                    for t in tasks]
 
 
-def _record(job_id, generation, status, population, fitness, candidates, rng_state,
-            stats) -> dict:
+def _record(job_id, generation, status, population, fitness, candidates, candidate_keys,
+            rng_state, stats) -> dict:
+    """A generation record, written once. Its hypervolume is its population's (none for
+    generation 0, whose population is its candidates, not yet evaluated)."""
     now = utcnow()
     return {"job_id": job_id, "generation": generation, "status": status,
             "population": population, "population_fitness": fitness, "candidates": candidates,
-            "rng_state": rng_state, "hypervolume": None, "stats": stats, "created_at": now,
-            "tasks_left": stats.get("tasks", 0),
+            "candidate_keys": candidate_keys, "rng_state": rng_state,
+            "hypervolume": None if fitness is None else hypervolume_of(fitness),
+            "stats": stats, "created_at": now, "tasks_left": stats.get("tasks", 0),
             "evaluated_at": None if status == "evaluating" else now}
 
 
 def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: int,
-              candidates: list) -> tuple[list[dict], dict]:
-    """The evaluation tasks of the candidates missing from the cache (rows to insert), and
-    the generation's counts."""
-    designs = {d.key(): d for d in p.designs(candidates)}
+              candidates: list) -> tuple[list[str], list[dict], dict]:
+    """The candidates' design keys, the evaluation tasks of those missing from the cache (rows
+    to insert), and the generation's counts."""
+    decoded = p.designs(candidates)
+    keys = [d.key() for d in decoded]
+    designs = dict(zip(keys, decoded))
     cache = scores(connection, p.key, designs)
     have = {k: (row.demise, row.survivability) for k, row in cache.items()}
     settings = get_settings()
@@ -414,12 +408,11 @@ def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: in
     cached_count = sum(all(have.get(k, (False, False))) for k in designs)
     stats = {"designs": len(candidates), "unique": len(designs), "cached": cached_count,
              "evaluated": len(designs) - cached_count, "tasks": len(tasks)}
-    return tasks, stats
+    return keys, tasks, stats
 
 
-def _fitness(connection: Connection, p: JobProblem, genes: list[list[float]]) -> list[list[float]]:
-    """(LMF, PNP, constraint violation) of each gene vector, from the cache, in gene order."""
-    keys = [d.key() for d in p.designs(genes)]
+def _fitness(connection: Connection, p: JobProblem, keys: list[str]) -> list[list[float]]:
+    """(LMF, PNP, constraint violation) of each design key, from the cache, in order."""
     cache = scores(connection, p.key, keys)
     out = []
     for key in keys:

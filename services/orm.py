@@ -111,6 +111,8 @@ class OptimisationGeneration(Base):
     population: Mapped[list] = mapped_column(Document)
     population_fitness: Mapped[list | None] = mapped_column(Document, nullable=True)
     candidates: Mapped[list] = mapped_column(Document)
+    #: the candidates' design keys, in order: the next step looks their fitness up by them
+    candidate_keys: Mapped[list | None] = mapped_column(Document, nullable=True)
     rng_state: Mapped[list] = mapped_column(Document)
     hypervolume: Mapped[float | None] = mapped_column(Float, nullable=True)
     stats: Mapped[dict | None] = mapped_column(Document, nullable=True)

@@ -83,10 +83,12 @@ def test_generations_keep_every_population_and_its_hypervolume(stack, finished):
     with stack.client() as c:
         history = c.get(f"{location}/generations").json()["generations"]
     assert [g["generation"] for g in history] == [0, 1, 2, 3, 4]
-    assert all(g["hypervolume"] is not None for g in history[:4])
+    # generation 0's population is its candidates, not evaluated when it is written
+    assert history[0]["hypervolume"] is None and history[0]["population"] == []
     # NSGA-II is elitist: the survivors' hypervolume never falls
-    hv = [g["hypervolume"] for g in history[:4]]
-    assert hv == sorted(hv)
+    hv = [g["hypervolume"] for g in history[1:]]
+    assert None not in hv and hv == sorted(hv)
+    assert history[4]["hypervolume"] == pytest.approx(finished[1]["result"]["hypervolume"])
     assert len(history[4]["population"]) == 8
 
 

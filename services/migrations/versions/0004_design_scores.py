@@ -1,5 +1,10 @@
 """design cache: the scores the optimiser reads, beside each half; the generation's count of
-undone tasks (the hand-off); the optimisation's documents as json, stored uncompressed
+undone tasks (the hand-off) and its candidates' design keys; the optimisation's documents as
+json, stored uncompressed.
+
+Finish or cancel running optimisations first: the design cache's key changes with these
+scores (tank_problem.PROBLEM_VERSION 2), so a job running across the upgrade fails at its next
+step (its designs evaluated before are not found), with that error recorded.
 
 Revision ID: 0004
 Revises: 0003
@@ -43,11 +48,7 @@ def upgrade() -> None:
             batch.add_column(sa.Column(name, sa.Float, nullable=True))
     with op.batch_alter_table("optimisation_generations") as batch:
         batch.add_column(sa.Column("tasks_left", sa.Integer, nullable=False, server_default="0"))
-    # a generation under evaluation while this runs: its count is its tasks not yet done
-    op.execute("UPDATE optimisation_generations SET tasks_left = (SELECT count(*) FROM "
-               "evaluation_tasks t WHERE t.job_id = optimisation_generations.job_id AND "
-               "t.generation = optimisation_generations.generation AND NOT t.done) "
-               "WHERE status = 'evaluating'")
+        batch.add_column(sa.Column("candidate_keys", sa.JSON, nullable=True))
     _alter(DOCUMENTS, "TYPE json USING {c}::json")
     _alter(UNCOMPRESSED, "SET STORAGE EXTERNAL")
 
@@ -56,6 +57,7 @@ def downgrade() -> None:
     _alter(UNCOMPRESSED, "SET STORAGE EXTENDED")
     _alter(DOCUMENTS, "TYPE jsonb USING {c}::jsonb")
     with op.batch_alter_table("optimisation_generations") as batch:
+        batch.drop_column("candidate_keys")
         batch.drop_column("tasks_left")
     with op.batch_alter_table("design_evaluations") as batch:
         for name in reversed(COLUMNS):
