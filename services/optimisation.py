@@ -43,8 +43,8 @@ from services import jobs, optimiser, quality
 from services import tank_problem as problem
 from services.db import session_scope
 from services.materials import materials as material_database
-from services.orm import (FINAL_STATUSES, DesignEvaluation, EvaluationTask, Job, JSONType,
-                          OptimisationGeneration, UTCDateTime, utcnow)
+from services.orm import (FINAL_STATUSES, DesignEvaluation, Document, EvaluationTask, Job,
+                          JSONType, OptimisationGeneration, UTCDateTime, utcnow)
 from services.settings import get_settings
 
 log = logging.getLogger(__name__)
@@ -180,8 +180,11 @@ _TASK = (select(_tasks.c.design_keys, _jobs.c.status)
          .select_from(_tasks.join(_jobs, _jobs.c.id == _tasks.c.job_id)).where(_TASK_KEY))
 _FLIP = (update(_tasks).where(_TASK_KEY)
          .values(done=True, finished_at=bindparam("p_now", type_=UTCDateTime),
-                 compute_s=bindparam("p_compute_s"))
+                 compute_s=bindparam("p_compute_s"),
+                 scores=bindparam("p_scores", type_=Document))
          .returning(_tasks.c.chunk))
+_GENERATION_TASKS = select(_tasks.c.kind, _tasks.c.compute_s, _tasks.c.scores).where(
+    _tasks.c.job_id == bindparam("p_job_id"), _tasks.c.generation == bindparam("p_generation"))
 _GENERATION_KEY = and_(_generations.c.job_id == bindparam("p_job_id"),
                        _generations.c.generation == bindparam("p_generation"))
 _LAST = _generations.c.tasks_left == 1  # SET expressions see the row before the update
@@ -328,6 +331,7 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
     """Write record ``generation``; return it as a mapping (None after a sweep's one
     generation) and the evaluation messages to send once committed."""
     started = time.perf_counter()
+    cost: dict[str, float] = {}
     if generation == 0:
         if p.kind == KIND_DESIGN_SWEEP:
             designs = problem.design_space(p.scenario, p.sweep_points)
@@ -341,7 +345,7 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
             raise NotReady(f"generation {generation - 1} of job {job_id} is not evaluated")
         if p.kind == KIND_DESIGN_SWEEP:  # one generation: the grid
             return None, []
-        scores = _fitness(connection, p, previous["candidate_keys"])
+        scores, cost = _fitness(connection, p, job_id, previous)
         pool_scores = scores if generation == 1 else [*previous["population_fitness"], *scores]
         if generation == 1:  # P_0 was the candidate set itself
             parents, parent_scores, offspring, offspring_scores = previous["candidates"], scores, [], []
@@ -354,17 +358,18 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
             pool = [*parents, *offspring]
             record = _record(job_id, generation, "final", [pool[i] for i in chosen],
                              [list(pool_scores[i]) for i in chosen], [], [],
-                             previous["rng_state"], {"step_s": time.perf_counter() - started})
+                             previous["rng_state"], {"step_s": time.perf_counter() - started},
+                             None)
             connection.execute(_INSERT_RECORD, record)
             return record, []
         nxt = optimiser.next_generation(p.settings, p.bounds, parents, parent_scores, offspring,
                                         offspring_scores, previous["rng_state"])
         population, fitness = nxt.population, [list(f) for f in nxt.fitness]
         candidates, rng_state = nxt.offspring, nxt.rng_state
-    keys, tasks, stats = _dispatch(connection, p, job_id, generation, candidates)
+    keys, known, tasks, stats = _dispatch(connection, p, job_id, generation, candidates, cost)
     stats["step_s"] = time.perf_counter() - started
     record = _record(job_id, generation, "evaluating" if tasks else "evaluated", population,
-                     fitness, candidates, keys, rng_state, stats)
+                     fitness, candidates, keys, rng_state, stats, known)
     connection.execute(_INSERT_RECORD, record)
     if tasks:
         connection.execute(_INSERT_TASKS, tasks)
@@ -373,56 +378,88 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
 
 
 def _record(job_id, generation, status, population, fitness, candidates, candidate_keys,
-            rng_state, stats) -> dict:
+            rng_state, stats, known_scores) -> dict:
     """A generation record, written once. Its hypervolume is its population's (none for
     generation 0, whose population is its candidates, not yet evaluated)."""
     now = utcnow()
     return {"job_id": job_id, "generation": generation, "status": status,
             "population": population, "population_fitness": fitness, "candidates": candidates,
-            "candidate_keys": candidate_keys, "rng_state": rng_state,
+            "candidate_keys": candidate_keys, "known_scores": known_scores,
+            "rng_state": rng_state,
             "hypervolume": None if fitness is None else hypervolume_of(fitness),
             "stats": stats, "created_at": now, "tasks_left": stats.get("tasks", 0),
             "evaluated_at": None if status == "evaluating" else now}
 
 
 def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: int,
-              candidates: list) -> tuple[list[str], list[dict], dict]:
-    """The candidates' design keys, the evaluation tasks of those missing from the cache (rows
-    to insert), and the generation's counts."""
+              candidates: list, cost: dict[str, float]
+              ) -> tuple[list[str], dict, list[dict], dict]:
+    """The candidates' design keys; the scores the cache holds of them (half -> key -> score);
+    the evaluation tasks of the halves it does not hold (rows to insert), each half in as many
+    chunks as its estimated model time is worth (:func:`_chunks`); and the generation's counts."""
     decoded = p.designs(candidates)
     keys = [d.key() for d in decoded]
     designs = dict(zip(keys, decoded))
     cache = scores(connection, p.key, designs)
-    have = {k: (row.demise, row.survivability) for k, row in cache.items()}
+    known = {half: {k: _score(half, row) for k, row in cache.items() if getattr(row, half)}
+             for half in HALVES}
     settings = get_settings()
     tasks: list[dict] = []
     now = utcnow()
-    for index, half in enumerate(HALVES):
+    for half in HALVES:
         missing = [d.to_dict() for k, d in sorted(designs.items())
-                   if settings.dispatch_cached_designs or not have.get(k, (False, False))[index]]
+                   if settings.dispatch_cached_designs or k not in known[half]]
+        chunks = _chunks(len(missing), cost.get(half), settings)
         # round-robin: chunks of equal size, and equal mixes of cheap and costly designs
-        chunks = min(settings.evaluation_tasks_per_queue, len(missing))
         tasks += [{"job_id": job_id, "generation": generation, "kind": half, "chunk": chunk,
                    "design_keys": missing[chunk::chunks], "done": False, "sent_at": now,
-                   "finished_at": None, "compute_s": None} for chunk in range(chunks)]
-    cached_count = sum(all(have.get(k, (False, False))) for k in designs)
+                   "finished_at": None, "compute_s": None, "scores": None}
+                  for chunk in range(chunks)]
+    cached_count = sum(k in known["demise"] and k in known["survivability"] for k in designs)
     stats = {"designs": len(candidates), "unique": len(designs), "cached": cached_count,
              "evaluated": len(designs) - cached_count, "tasks": len(tasks)}
-    return keys, tasks, stats
+    return keys, known, tasks, stats
 
 
-def _fitness(connection: Connection, p: JobProblem, keys: list[str]) -> list[list[float]]:
-    """(LMF, PNP, constraint violation) of each design key, from the cache, in order."""
-    cache = scores(connection, p.key, keys)
+def _chunks(designs: int, seconds_per_design: float | None, settings) -> int:
+    """How many tasks a half's ``designs`` go out in: ``evaluation_tasks_per_queue``, or fewer
+    when their model time, estimated from the generation before, is worth fewer (a task costs
+    a few milliseconds of queue and database round trips whatever it holds)."""
+    most = min(settings.evaluation_tasks_per_queue, designs)
+    if seconds_per_design is None or most <= 1:
+        return most
+    worth = math.ceil(designs * seconds_per_design / settings.evaluation_chunk_s)
+    return max(1, min(most, worth))
+
+
+def _score(half: str, row) -> list | float | None:
+    """A half's score as the tasks report it: [LMF, violation] or PNP."""
+    if half == "demise":
+        return [row.liquid_mass_fraction, row.constraint_violation]
+    return row.probability_of_no_penetration
+
+
+def _fitness(connection: Connection, p: JobProblem, job_id: str,
+             previous) -> tuple[list[list[float]], dict[str, float]]:
+    """(LMF, PNP, constraint violation) of each candidate of the ``previous`` generation, in
+    order, from the scores the cache held at its dispatch and those its tasks reported; and
+    the model seconds per design its tasks measured, per half."""
+    known = previous["known_scores"] or {half: {} for half in HALVES}
+    found = {half: dict(known[half]) for half in HALVES}
+    seconds = {half: [0.0, 0] for half in HALVES}
+    for task in connection.execute(_GENERATION_TASKS, {"p_job_id": job_id,
+                                                      "p_generation": previous["generation"]}):
+        found[task.kind].update(task.scores)
+        seconds[task.kind][0] += task.compute_s
+        seconds[task.kind][1] += len(task.scores)
     out = []
-    for key in keys:
-        row = cache.get(key)
-        if row is None or not (row.demise and row.survivability):
+    demise, survivability = found["demise"], found["survivability"]
+    for key in previous["candidate_keys"]:
+        if key not in demise or key not in survivability:
             raise RuntimeError(f"design {key} has no complete evaluation")
-        out.append(problem.scored_fitness(p.scenario, row.liquid_mass_fraction,
-                                          row.constraint_violation,
-                                          row.probability_of_no_penetration))
-    return out
+        lmf, violation = demise[key]
+        out.append(problem.scored_fitness(p.scenario, lmf, violation, survivability[key]))
+    return out, {half: total / count for half, (total, count) in seconds.items() if count}
 
 
 def _rows(connection: Connection, p: JobProblem, genes: list[list[float]]) -> list[dict]:
@@ -511,14 +548,21 @@ def evaluate_chunk(job_id: str, generation: int, half: str, chunk: int, send: Se
         designs = [problem.Design(**d) for d in row.design_keys]
         have = scores(connection, p.key, (d.key() for d in designs))
         evaluate = problem.evaluate_demise if half == "demise" else problem.evaluate_survivability
-        values = []
+        values, reported = [], {}
         for design in designs:
-            if design.key() not in have or not getattr(have[design.key()], half):
+            key = design.key()
+            if key in have and getattr(have[key], half):  # evaluated before (another job)
+                reported[key] = _score(half, have[key])
+            else:
                 value = evaluate(p.context, design)
-                values.append((design.key(), value, _half_scores(p, half, design, value)))
+                scored = _half_scores(p, half, design, value)
+                values.append((key, value, scored))
+                reported[key] = (list(scored.values()) if half == "demise"
+                                 else scored["probability_of_no_penetration"])
         _store_halves(connection, p.key, half, values)
         flipped = connection.execute(_FLIP, ids | {
-            "p_now": utcnow(), "p_compute_s": time.perf_counter() - started}).first()
+            "p_now": utcnow(), "p_compute_s": time.perf_counter() - started,
+            "p_scores": reported}).first()
         handed_off = flipped is not None and count_down(connection, job_id, generation)
         session.commit()
     if handed_off:

@@ -113,6 +113,9 @@ class OptimisationGeneration(Base):
     candidates: Mapped[list] = mapped_column(Document)
     #: the candidates' design keys, in order: the next step looks their fitness up by them
     candidate_keys: Mapped[list | None] = mapped_column(Document, nullable=True)
+    #: the scores the design cache held of them when they were dispatched, per half:
+    #: {"demise": {key: [LMF, violation]}, "survivability": {key: PNP}}; the tasks report the rest
+    known_scores: Mapped[dict | None] = mapped_column(Document, nullable=True)
     rng_state: Mapped[list] = mapped_column(Document)
     hypervolume: Mapped[float | None] = mapped_column(Float, nullable=True)
     stats: Mapped[dict | None] = mapped_column(Document, nullable=True)
@@ -139,6 +142,9 @@ class EvaluationTask(Base):
     sent_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
     finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
     compute_s: Mapped[float | None] = mapped_column(Float, nullable=True)
+    #: what the task found of its half, per design key: [LMF, violation] or PNP (the scores
+    #: its next step reads, with the generation's known_scores)
+    scores: Mapped[dict | None] = mapped_column(Document, nullable=True)
 
 
 class DesignEvaluation(Base):

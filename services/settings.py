@@ -35,6 +35,11 @@ class Settings(BaseSettings):
         2, gt=0, description="a generation's designs go to each of the demise and "
         "survivability queues in this many tasks: about the number of worker processes per "
         "queue (more tasks spread wider, fewer cost less queue overhead)")
+    evaluation_chunk_s: float = Field(
+        0.05, gt=0, description="model seconds a task is worth: a half of a generation goes "
+        "out in fewer than evaluation_tasks_per_queue tasks when its model time, estimated "
+        "from the generation before, is under this many seconds per task (a task costs a few "
+        "milliseconds of queue and database round trips whatever it holds)")
     dispatch_cached_designs: bool = Field(
         False, description="send every design to the queues even when the cache has it (the "
         "tasks then run no model): measures the queue's own overhead; make bench only")

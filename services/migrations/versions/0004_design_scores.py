@@ -1,6 +1,6 @@
 """design cache: the scores the optimiser reads, beside each half; the generation's count of
-undone tasks (the hand-off) and its candidates' design keys; the optimisation's documents as
-json, stored uncompressed.
+undone tasks (the hand-off), its candidates' design keys and the scores known of them; each
+task's reported scores; the optimisation's documents as json, stored uncompressed.
 
 Finish or cancel running optimisations first: the design cache's key changes with these
 scores (tank_problem.PROBLEM_VERSION 2), so a job running across the upgrade fails at its next
@@ -49,6 +49,9 @@ def upgrade() -> None:
     with op.batch_alter_table("optimisation_generations") as batch:
         batch.add_column(sa.Column("tasks_left", sa.Integer, nullable=False, server_default="0"))
         batch.add_column(sa.Column("candidate_keys", sa.JSON, nullable=True))
+        batch.add_column(sa.Column("known_scores", sa.JSON, nullable=True))
+    with op.batch_alter_table("evaluation_tasks") as batch:
+        batch.add_column(sa.Column("scores", sa.JSON, nullable=True))
     _alter(DOCUMENTS, "TYPE json USING {c}::json")
     _alter(UNCOMPRESSED, "SET STORAGE EXTERNAL")
 
@@ -56,7 +59,10 @@ def upgrade() -> None:
 def downgrade() -> None:
     _alter(UNCOMPRESSED, "SET STORAGE EXTENDED")
     _alter(DOCUMENTS, "TYPE jsonb USING {c}::jsonb")
+    with op.batch_alter_table("evaluation_tasks") as batch:
+        batch.drop_column("scores")
     with op.batch_alter_table("optimisation_generations") as batch:
+        batch.drop_column("known_scores")
         batch.drop_column("candidate_keys")
         batch.drop_column("tasks_left")
     with op.batch_alter_table("design_evaluations") as batch:
