@@ -233,7 +233,7 @@ def rng_state_from_json(data: RngState) -> tuple:
     """Inverse of :func:`rng_state_to_json` (accepts the dict after a JSON round-trip)."""
     if not isinstance(data, dict) or data.get("generator") != _RNG_KIND:
         raise ValueError(f"rng_state: expected a {_RNG_KIND!r} state")
-    internal = tuple(int(x) for x in data["internal"])
+    internal = tuple(map(int, data["internal"]))
     if len(internal) != 625:
         raise ValueError("rng_state: a Mersenne Twister state has 625 integers")
     gauss_next = data.get("gauss_next")
@@ -261,6 +261,9 @@ def _job_random(rng_state: RngState):
 
 class _Fitness(base.Fitness):
     weights = (1.0,) * N_OBJECTIVES
+
+    def __init__(self):  # the weights are ours: skip DEAP's checks of them per individual
+        self.wvalues = ()
 
 
 class _Individual(list):
@@ -399,7 +402,7 @@ def next_generation(settings: OptimiserSettings, bounds: Bounds,
         else:  # DEAP needs k divisible by 4 when k == len: a second tournament fills the rest
             full = 4 * (n // 4)  # 4 <= full < n
             parents = tools.selTournamentDCD(chosen, full) + tools.selTournamentDCD(chosen, 4)[: n - full]
-        children = [_Individual(list(p), -1) for p in parents]
+        children = [list(p) for p in parents]  # DEAP's variation operators need no fitness
         for c1, c2 in zip(children[::2], children[1::2]):
             if random.random() <= settings.crossover_probability:
                 tools.cxSimulatedBinaryBounded(c1, c2, eta=settings.eta_crossover, low=lo, up=hi_op)
