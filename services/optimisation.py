@@ -1,26 +1,28 @@
 """Optimisation and design-space sweep jobs: the generation state machine in the database.
 
-SERVICE.md section 4. A job is a sequence of generation records (``optimisation_generations``):
+SERVICE.md section 4. A job is a sequence of generation records (``optimisation_generations``),
+each written once:
 
-* record k holds the population P_k with its fitness, the genes generation k evaluates (P_0 for
-  k = 0, the offspring Q_k after) and the optimiser's RNG state after producing them;
-* the orchestrator's step for k (:func:`step`) writes record k, looks every candidate up in the
-  design cache (``design_evaluations``) and sends what is missing as chunked tasks on the
-  ``demise`` and ``survivability`` queues (``evaluation_tasks``), in one transaction; it never
-  waits for them;
-* each evaluation task (:func:`evaluate_chunk`) writes its half of each design to the cache,
-  flips its own ``done`` flag once, commits, and then tries the hand-off: a single conditional
-  UPDATE marks the generation ``evaluated`` only if no task of it is left; the one task whose
-  UPDATE succeeds enqueues the step for k + 1 (a database barrier: a task delivered twice
-  counts once, a worker killed mid-task leaves its task undone for the reconciler);
-* the step for k + 1 reads the fitness of generation k's candidates from the cache (keyed by
-  design, never by arrival order), runs the NSGA-II step (a pure function of the stored
-  population, fitness and RNG state) and writes record k + 1; after the last generation it
-  stores the front and its plots with the job.
+* record k holds the population P_k with its fitness and hypervolume, the genes generation k
+  evaluates (P_0 for k = 0, the offspring Q_k after) with their design keys, the scores the
+  design cache (``design_evaluations``) held of them, and the optimiser's RNG state;
+* the orchestrator's step for k (:func:`step`) writes record k and sends the halves the cache
+  lacks as chunked tasks (``evaluation_tasks``) on the ``demise`` and ``survivability`` queues,
+  as many per half as its measured model time is worth; one transaction, committed before any
+  message is sent; it never waits for them;
+* each evaluation task (:func:`evaluate_chunk`) writes its half of each design, with its
+  scores, to the cache, flips its own ``done`` flag (reporting the scores) and counts the
+  generation's ``tasks_left`` down, in one transaction; the task whose count reaches 0 marks
+  the generation evaluated and enqueues the step for k + 1 (a database barrier: a task
+  delivered twice counts once; a worker killed mid-task leaves its task undone for the
+  reconciler);
+* the step for k + 1 reads the fitness of generation k's candidates from the known and the
+  reported scores (keyed by design, never by arrival order), runs the NSGA-II step (a pure
+  function of the stored population, fitness and RNG state) and writes record k + 1; after the
+  last generation it stores the front and its plots with the job.
 * :func:`reconcile` (every few seconds, from the orchestrator worker's beat) re-sends the tasks
-  of a running job that have been outstanding for longer than a setting, retries a lost
-  hand-off, and re-sends a lost step, so a job whose worker died or whose broker lost its
-  messages finishes with the same front.
+  of a running job that have been outstanding for longer than a setting and a lost step, so a
+  job whose worker died or whose broker lost its messages finishes with the same front.
 
 A design-space sweep is the same machine with one generation whose candidates are the grid.
 """
@@ -176,7 +178,7 @@ _TASK_KEY = and_(_tasks.c.job_id == bindparam("p_job_id"),
                  _tasks.c.generation == bindparam("p_generation"),
                  _tasks.c.kind == bindparam("p_kind"), _tasks.c.chunk == bindparam("p_chunk"),
                  _tasks.c.done.is_(False))
-_TASK = (select(_tasks.c.design_keys, _jobs.c.status)
+_TASK = (select(_tasks.c.designs, _jobs.c.status)
          .select_from(_tasks.join(_jobs, _jobs.c.id == _tasks.c.job_id)).where(_TASK_KEY))
 _FLIP = (update(_tasks).where(_TASK_KEY)
          .values(done=True, finished_at=bindparam("p_now", type_=UTCDateTime),
@@ -407,12 +409,17 @@ def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: in
     tasks: list[dict] = []
     now = utcnow()
     for half in HALVES:
-        missing = [d.to_dict() for k, d in sorted(designs.items())
+        # what a task gets: each design with its key; a benchmark that sends cached designs
+        # through the queues (dispatch_cached_designs) sends their known score, for the task
+        # to report instead of running the model (SERVICE.md 5: "no model work")
+        missing = [{"key": k, "design": d.to_dict()} | ({"known": known[half][k]}
+                                                         if k in known[half] else {})
+                   for k, d in sorted(designs.items())
                    if settings.dispatch_cached_designs or k not in known[half]]
         chunks = _chunks(len(missing), cost.get(half), settings)
         # round-robin: chunks of equal size, and equal mixes of cheap and costly designs
         tasks += [{"job_id": job_id, "generation": generation, "kind": half, "chunk": chunk,
-                   "design_keys": missing[chunk::chunks], "done": False, "sent_at": now,
+                   "designs": missing[chunk::chunks], "done": False, "sent_at": now,
                    "finished_at": None, "compute_s": None, "scores": None}
                   for chunk in range(chunks)]
     cached_count = sum(k in known["demise"] and k in known["survivability"] for k in designs)
@@ -545,20 +552,19 @@ def evaluate_chunk(job_id: str, generation: int, half: str, chunk: int, send: Se
             return  # done already (a redelivery), or the job is over
         p = job_problem(session, job_id)
         started = time.perf_counter()
-        designs = [problem.Design(**d) for d in row.design_keys]
-        have = scores(connection, p.key, (d.key() for d in designs))
         evaluate = problem.evaluate_demise if half == "demise" else problem.evaluate_survivability
         values, reported = [], {}
-        for design in designs:
-            key = design.key()
-            if key in have and getattr(have[key], half):  # evaluated before (another job)
-                reported[key] = _score(half, have[key])
-            else:
-                value = evaluate(p.context, design)
-                scored = _half_scores(p, half, design, value)
-                values.append((key, value, scored))
-                reported[key] = (list(scored.values()) if half == "demise"
-                                 else scored["probability_of_no_penetration"])
+        for entry in row.designs:
+            key = entry["key"]
+            if "known" in entry:  # cached, sent by a benchmark of the queue (see _dispatch)
+                reported[key] = entry["known"]
+                continue
+            design = problem.Design(**entry["design"])
+            value = evaluate(p.context, design)
+            scored = _half_scores(p, half, design, value)
+            values.append((key, value, scored))
+            reported[key] = (list(scored.values()) if half == "demise"
+                             else scored["probability_of_no_penetration"])
         _store_halves(connection, p.key, half, values)
         flipped = connection.execute(_FLIP, ids | {
             "p_now": utcnow(), "p_compute_s": time.perf_counter() - started,

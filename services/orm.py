@@ -137,7 +137,9 @@ class EvaluationTask(Base):
     generation: Mapped[int] = mapped_column(Integer, primary_key=True)
     kind: Mapped[str] = mapped_column(String(16), primary_key=True)
     chunk: Mapped[int] = mapped_column(Integer, primary_key=True)
-    design_keys: Mapped[list] = mapped_column(Document)
+    #: the designs to evaluate: {"key", "design"} each (and "known", its score, when a
+    #: benchmark sends a cached design through the queue)
+    designs: Mapped[list] = mapped_column(Document)
     done: Mapped[bool] = mapped_column(Boolean, default=False)
     sent_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
     finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
