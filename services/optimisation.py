@@ -396,8 +396,8 @@ def _record(job_id, generation, status, population, fitness, candidates, candida
 def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: int,
               candidates: list, cost: dict[str, float]
               ) -> tuple[list[str], dict, list[dict], dict]:
-    """The candidates' design keys; the scores the cache holds of them (half -> key -> score);
-    the evaluation tasks of the halves it does not hold (rows to insert), each half in as many
+    """The candidates' design keys; the scores the cache holds of the halves not sent (half ->
+    key -> score); the evaluation tasks of the others (rows to insert), each half in as many
     chunks as its estimated model time is worth (:func:`_chunks`); and the generation's counts."""
     decoded = p.designs(candidates)
     keys = [d.key() for d in decoded]
@@ -425,6 +425,8 @@ def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: in
     cached_count = sum(k in known["demise"] and k in known["survivability"] for k in designs)
     stats = {"designs": len(candidates), "unique": len(designs), "cached": cached_count,
              "evaluated": len(designs) - cached_count, "tasks": len(tasks)}
+    if settings.dispatch_cached_designs:  # every score travels with its task
+        known = {half: {} for half in HALVES}
     return keys, known, tasks, stats
 
 
