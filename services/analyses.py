@@ -12,6 +12,7 @@ import logging
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
+from kombu.exceptions import OperationalError as BrokerUnavailable
 from sqlalchemy.exc import OperationalError
 
 from models.materials import Material
@@ -26,8 +27,10 @@ KIND_MISSION_SWEEP = "mission_sweep"
 KIND_REENTRY = "reentry_analysis"
 KIND_SURVIVABILITY = "survivability_analysis"
 
-#: Errors worth a retry: the database or broker went away for a moment.
-TRANSIENT_ERRORS = (OperationalError, ConnectionError)
+#: Errors worth a retry: the database or broker went away for a moment. The task is retried,
+#: or its work re-sent by the reconciler (a hand-off whose step could not be sent is found
+#: evaluated and stale).
+TRANSIENT_ERRORS = (OperationalError, ConnectionError, BrokerUnavailable)
 
 
 @dataclass

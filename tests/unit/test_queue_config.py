@@ -1,5 +1,7 @@
 """Celery configuration: explicit queues, explicit routes, the reliability settings."""
 
+import pytest
+
 from services.queue import TASKS, celery_config
 from services.settings import QUEUES, Settings
 
@@ -43,3 +45,17 @@ def test_filesystem_broker_keeps_all_its_folders_in_the_data_dir(tmp_path):
     options = conf["broker_transport_options"]
     for key in ("data_folder_in", "data_folder_out", "processed_folder", "control_folder"):
         assert options[key].startswith(str(tmp_path.resolve()))
+
+
+def test_a_broker_away_is_transient_for_a_task_not_a_failure_of_its_job():
+    """A hand-off whose step cannot be sent (Redis restarting) must not fail the job: the task
+    is retried and the reconciler re-sends the step (tests/integration/test_reliability.py)."""
+    from kombu.exceptions import OperationalError as BrokerUnavailable
+
+    from services.analyses import guarded
+
+    def hand_off():
+        raise BrokerUnavailable("Error 111 connecting to 127.0.0.1:6379. Connection refused.")
+
+    with pytest.raises(BrokerUnavailable):
+        guarded("a-job", hand_off)
