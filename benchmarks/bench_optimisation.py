@@ -3,9 +3,15 @@
 * wall time of the reference scenario (2000 kg, 10 years, at most 3 tanks; population 80, 60
   generations) from POST to completed, through uvicorn, Redis, two worker processes and
   PostgreSQL, with an empty design cache (SERVICE.md 5: <= 60 s on 2 cores);
-* queue overhead per generation: each generation's wall time (record k+1 written minus record k
-  written) less its model time spread over the two workers (the sum of its tasks' compute
-  time / 2), median over generations (budget 20 ms); and the orchestrator's step alone;
+* queue overhead per generation with free models (budget 20 ms): the same scenario again, the
+  design cache holding every design, yet every design sent through the queues (the tasks report
+  the cached scores and run no model); the median time from one generation's record to the
+  next: the step (NSGA-II, dispatch, records), the messages, the tasks and the hand-off. The
+  scheduler sizes a generation's tasks by their measured model time, so free models go out as
+  one task per queue; the same run with the tasks forced to evaluation_tasks_per_queue (two)
+  is reported beside it;
+* in the real run: each generation's wall time less its model time spread over the two workers
+  (the sum of its tasks' compute time / 2), and the orchestrator's step alone;
 * quality (MODELS.md 7): the front's hypervolume as a fraction of the reference front's (an
   exhaustive sweep: every material x shape x tank count, 91 thicknesses), beside pymoo's NSGA-II
   on the same problem with the same number of evaluations (if pymoo is installed).
@@ -49,16 +55,31 @@ def _optimise(base: str) -> tuple[dict, float]:
     return job, wall
 
 
-def _stack_run() -> tuple[dict, float, float, list[float], list[float]]:
-    """The reference run with an empty cache; then the same run again with free models: the
-    cache holds every design, yet every design is sent through the queues (the tasks find it
-    cached and run no model), so its time per generation is the queue's own overhead."""
+FREE = {"DEMISURV_DISPATCH_CACHED_DESIGNS": "true"}
+# any model time is worth a task: every half goes out in evaluation_tasks_per_queue tasks
+SPLIT = FREE | {"DEMISURV_EVALUATION_CHUNK_S": "1e-9"}
+
+
+def _per_generation(engine, job_id: str) -> float:
+    """Median time from one generation's record to the next (the job's start, when fresh
+    workers load their caches, and its end, the plots, are not in it)."""
+    with engine.connect() as c:
+        created = [float(t) for (t,) in c.execute(text(
+            "SELECT extract(epoch FROM created_at) FROM optimisation_generations "
+            "WHERE job_id = :j ORDER BY generation"), {"j": job_id})]
+    return statistics.median(b - a for a, b in zip(created, created[1:]))
+
+
+def _stack_run() -> tuple[dict, float, float, float, list[float], list[float]]:
+    """The reference run with an empty cache; then the same run twice with free models."""
     logs = tempfile.mkdtemp(prefix="demisurv-bench-workers-")
     with backing_services() as (env, backing), gateway(env) as base:
         with workers(env, 2, logs):
             job, wall = _optimise(base)
-        with workers(env | {"DEMISURV_DISPATCH_CACHED_DESIGNS": "true"}, 2, logs):
+        with workers(env | FREE, 2, logs):
             free, _ = _optimise(base)
+        with workers(env | SPLIT, 2, logs):
+            split, _ = _optimise(base)
         engine = create_engine(env["DEMISURV_DATABASE_URL"])
         with engine.connect() as c:
             created = dict(c.execute(text(
@@ -70,17 +91,13 @@ def _stack_run() -> tuple[dict, float, float, list[float], list[float]]:
             steps = [float(s) for (s,) in c.execute(text(
                 "SELECT (stats->>'step_s')::float FROM optimisation_generations "
                 "WHERE job_id = :j AND generation > 0"), {"j": job["id"]})]
-            free_created = [float(t) for (t,) in c.execute(text(
-                "SELECT extract(epoch FROM created_at) FROM optimisation_generations "
-                "WHERE job_id = :j ORDER BY generation"), {"j": free["id"]})]
+        free_generation = _per_generation(engine, free["id"])
+        split_generation = _per_generation(engine, split["id"])
         engine.dispose()
     overhead = [float(created[k + 1] - created[k]) - float(model.get(k, 0.0)) / 2
                 for k in sorted(created) if k + 1 in created]
     job["backing"] = backing
-    # from one generation's record to the next: dispatch, tasks, hand-off, step (the job's
-    # start, when fresh workers load their caches, and its end, the plots, are not in it)
-    free_generation = statistics.median(b - a for a, b in zip(free_created, free_created[1:]))
-    return job, wall, free_generation, overhead, steps
+    return job, wall, free_generation, split_generation, overhead, steps
 
 
 def _reference_and_pymoo(pool) -> tuple[list, list | None]:
@@ -113,7 +130,7 @@ def _reference_and_pymoo(pool) -> tuple[list, list | None]:
 
 
 def run() -> list[dict]:
-    job, wall, free_per_generation, overhead, steps = _stack_run()
+    job, wall, free_per_generation, split_per_generation, overhead, steps = _stack_run()
     ours = [r["objectives"] for r in job["result"]["front"]]
     with ProcessPoolExecutor(2, initializer=init_worker,
                              initargs=(SCENARIO, material_table())) as pool:
@@ -125,8 +142,12 @@ def run() -> list[dict]:
          "unit": "s", "budget": 60.0, "notes": notes},
         {"name": "optimisation: queue overhead per generation, free models", "budget": 20.0,
          "value": free_per_generation * 1e3, "unit": "ms",
-         "notes": "the run again, every design sent through the queues and found cached; "
-                  "median time from one generation's record to the next"},
+         "notes": "the run again, every design sent through the queues with its cached score; "
+                  "median time from one generation's record to the next; one task per queue "
+                  "(tasks sized by measured model time)"},
+        {"name": "optimisation: the same, two tasks per queue", "value":
+         split_per_generation * 1e3, "unit": "ms",
+         "notes": "every half split in evaluation_tasks_per_queue tasks whatever its model time"},
         {"name": "optimisation: idle time per generation in the real run (median)",
          "value": statistics.median(overhead) * 1e3, "unit": "ms",
          "notes": "generation wall time less its model time over two workers"},

@@ -75,6 +75,7 @@ class JobProblem:
         self.key = problem.scenario_key(self.scenario, self.materials)
         self.bounds = optimiser.Bounds.from_gene_space(*problem.gene_space(self.scenario))
         self.settings = optimiser_settings(self.scenario)
+        self._decode = problem.decoder(self.scenario)
         self._context = None
 
     @property
@@ -90,7 +91,7 @@ class JobProblem:
         return 0 if self.kind == KIND_DESIGN_SWEEP else self.settings.generations - 1
 
     def designs(self, genes: Iterable[list[float]]) -> list[problem.Design]:
-        return [problem.decode(self.scenario, g) for g in genes]
+        return [self._decode(g) for g in genes]
 
 
 _problems: OrderedDict[str, JobProblem] = OrderedDict()

@@ -119,7 +119,7 @@ import json
 import math
 import threading
 from collections import OrderedDict
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Annotated, Any, Literal
@@ -396,6 +396,20 @@ class Design:
         object.__setattr__(self, "_key", f"{self.material}|{self.shape}|{tanks}|"
                                          f"{self.thickness_mm:.{THICKNESS_DECIMALS}f}")
 
+    @classmethod
+    def _from_valid(cls, material: str, tanks: int, thickness_mm: float, shape: str) -> Design:
+        """A design from values :func:`decode` has made valid (a known shape, an int tanks in
+        range, a positive finite thickness): canonical as ``Design(...)``, without its checks,
+        which cost the orchestrator half of its decoding time (80 designs per step)."""
+        design = object.__new__(cls)
+        thickness_mm = round(thickness_mm, THICKNESS_DECIMALS) + 0.0
+        for name, value in (("material", material), ("tanks", tanks),
+                            ("thickness_mm", thickness_mm), ("shape", shape),
+                            ("_key", f"{material}|{shape}|{tanks}|"
+                                     f"{thickness_mm:.{THICKNESS_DECIMALS}f}")):
+            object.__setattr__(design, name, value)
+        return design
+
     def key(self) -> str:
         return self._key
 
@@ -441,24 +455,35 @@ def gene_space(scenario: Scenario) -> tuple[list[float], list[float], list[bool]
     return lower, upper, [True, True, False, True]
 
 
-def _round_clamp(x: float, lo: int, hi: int) -> int:
-    return min(max(math.floor(x + 0.5), lo), hi)  # round half up: deterministic, symmetric
+def decoder(scenario: Scenario) -> Callable[[Sequence[float]], Design]:
+    """:func:`decode` for one scenario, its choices and bounds looked up once (the orchestrator
+    decodes every generation's offspring)."""
+    ds = scenario.design_space
+    materials, shapes = tuple(ds.materials), tuple(ds.shapes)
+    last_material, last_shape = len(materials) - 1, len(shapes) - 1
+    tanks_min, tanks_max = ds.tanks.min, ds.tanks.max
+    thickness_min, thickness_max = ds.thickness_mm.min, ds.thickness_mm.max
+    floor, isfinite, make = math.floor, math.isfinite, Design._from_valid
+
+    def decode_one(genes: Sequence[float]) -> Design:
+        if len(genes) != 4:
+            raise ValueError("a tank design has 4 genes: material, tanks, thickness_mm, shape")
+        g0, g1, g2, g3 = float(genes[0]), float(genes[1]), float(genes[2]), float(genes[3])
+        if not (isfinite(g0) and isfinite(g1) and isfinite(g2) and isfinite(g3)):
+            raise ValueError(f"genes must be finite: {list(genes)}")
+        # integer genes round half up (deterministic, symmetric), then clamp to their choices
+        return make(materials[min(max(floor(g0 + 0.5), 0), last_material)],
+                    min(max(floor(g1 + 0.5), tanks_min), tanks_max),
+                    min(max(g2, thickness_min), thickness_max),
+                    shapes[min(max(floor(g3 + 0.5), 0), last_shape)])
+
+    return decode_one
 
 
 def decode(scenario: Scenario, genes: Sequence[float]) -> Design:
     """The design of a gene vector: integer genes rounded (half up) and clamped to their
     choices, thickness clamped to its bounds (and rounded to 1e-9 mm by :class:`Design`)."""
-    if len(genes) != 4:
-        raise ValueError("a tank design has 4 genes: material, tanks, thickness_mm, shape")
-    g = [float(x) for x in genes]
-    if not all(math.isfinite(x) for x in g):
-        raise ValueError(f"genes must be finite: {list(genes)}")
-    ds = scenario.design_space
-    material = ds.materials[_round_clamp(g[0], 0, len(ds.materials) - 1)]
-    tanks = _round_clamp(g[1], ds.tanks.min, ds.tanks.max)
-    thickness = min(max(g[2], ds.thickness_mm.min), ds.thickness_mm.max)
-    shape = ds.shapes[_round_clamp(g[3], 0, len(ds.shapes) - 1)]
-    return Design(material, tanks, thickness, shape)
+    return decoder(scenario)(genes)
 
 
 def encode(scenario: Scenario, design: Design) -> list[float]:
