@@ -179,7 +179,7 @@ _TASK_KEY = and_(_tasks.c.job_id == bindparam("p_job_id"),
                  _tasks.c.generation == bindparam("p_generation"),
                  _tasks.c.kind == bindparam("p_kind"), _tasks.c.chunk == bindparam("p_chunk"),
                  _tasks.c.done.is_(False))
-_TASK = (select(_tasks.c.designs, _jobs.c.status)
+_TASK = (select(_tasks.c.design_keys, _tasks.c.scores, _jobs.c.status)
          .select_from(_tasks.join(_jobs, _jobs.c.id == _tasks.c.job_id)).where(_TASK_KEY))
 _FLIP = (update(_tasks).where(_TASK_KEY)
          .values(done=True, finished_at=bindparam("p_now", type_=UTCDateTime),
@@ -410,19 +410,17 @@ def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: in
     tasks: list[dict] = []
     now = utcnow()
     for half in HALVES:
-        # what a task gets: each design with its key; a benchmark that sends cached designs
-        # through the queues (dispatch_cached_designs) sends their known score, for the task
-        # to report instead of running the model (SERVICE.md 5: "no model work")
-        missing = [{"key": k, "design": d.to_dict()} | ({"known": known[half][k]}
-                                                         if k in known[half] else {})
-                   for k, d in sorted(designs.items())
+        missing = [k for k in sorted(designs)
                    if settings.dispatch_cached_designs or k not in known[half]]
         chunks = _chunks(len(missing), cost.get(half), settings)
-        # round-robin: chunks of equal size, and equal mixes of cheap and costly designs
+        # round-robin: chunks of equal size, and equal mixes of cheap and costly designs. A
+        # benchmark that sends cached designs through the queues (dispatch_cached_designs)
+        # sends their scores with them: the task reports them and runs no model (SERVICE.md 5)
         tasks += [{"job_id": job_id, "generation": generation, "kind": half, "chunk": chunk,
-                   "designs": missing[chunk::chunks], "done": False, "sent_at": now,
-                   "finished_at": None, "compute_s": None, "scores": None}
-                  for chunk in range(chunks)]
+                   "design_keys": part, "done": False, "sent_at": now, "finished_at": None,
+                   "compute_s": None, "scores": {k: known[half][k] for k in part
+                                                 if k in known[half]}}
+                  for chunk in range(chunks) for part in [missing[chunk::chunks]]]
     cached_count = sum(k in known["demise"] and k in known["survivability"] for k in designs)
     stats = {"designs": len(candidates), "unique": len(designs), "cached": cached_count,
              "evaluated": len(designs) - cached_count, "tasks": len(tasks)}
@@ -556,13 +554,11 @@ def evaluate_chunk(job_id: str, generation: int, half: str, chunk: int, send: Se
         p = job_problem(session, job_id)
         started = time.perf_counter()
         evaluate = problem.evaluate_demise if half == "demise" else problem.evaluate_survivability
-        values, reported = [], {}
-        for entry in row.designs:
-            key = entry["key"]
-            if "known" in entry:  # cached, sent by a benchmark of the queue (see _dispatch)
-                reported[key] = entry["known"]
+        values, reported = [], dict(row.scores)  # the scores sent with it (see _dispatch)
+        for key in row.design_keys:
+            if key in reported:
                 continue
-            design = problem.Design(**entry["design"])
+            design = problem.Design.from_key(key)
             value = evaluate(p.context, design)
             scored = _half_scores(p, half, design, value)
             values.append((key, value, scored))

@@ -137,15 +137,15 @@ class EvaluationTask(Base):
     generation: Mapped[int] = mapped_column(Integer, primary_key=True)
     kind: Mapped[str] = mapped_column(String(16), primary_key=True)
     chunk: Mapped[int] = mapped_column(Integer, primary_key=True)
-    #: the designs to evaluate: {"key", "design"} each (and "known", its score, when a
-    #: benchmark sends a cached design through the queue)
-    designs: Mapped[list] = mapped_column(Document)
+    #: the keys of the designs whose half this task evaluates (tank_problem.Design.from_key)
+    design_keys: Mapped[list] = mapped_column(Document)
     done: Mapped[bool] = mapped_column(Boolean, default=False)
     sent_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
     finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
     compute_s: Mapped[float | None] = mapped_column(Float, nullable=True)
-    #: what the task found of its half, per design key: [LMF, violation] or PNP (the scores
-    #: its next step reads, with the generation's known_scores)
+    #: its half's score per design key, [LMF, violation] or PNP: the ones sent with it (a
+    #: benchmark sends cached designs through the queue), then all, as the task reports them
+    #: for the next step to read with the generation's known_scores
     scores: Mapped[dict | None] = mapped_column(Document, nullable=True)
 
 

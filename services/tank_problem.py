@@ -413,6 +413,13 @@ class Design:
     def key(self) -> str:
         return self._key
 
+    @classmethod
+    def from_key(cls, key: str) -> Design:
+        """The design of a :meth:`key` (the thickness printed to the decimal it was rounded to
+        reads back as the same float; a material name may itself hold ``|``)."""
+        material, shape, tanks, thickness = key.rsplit("|", 3)
+        return cls(material, int(tanks), float(thickness), shape)
+
     def to_dict(self) -> dict:
         # not dataclasses.asdict: it deep-copies, and the orchestrator calls this per design
         return {"material": self.material, "tanks": self.tanks,

@@ -2,6 +2,7 @@
 
 import json
 import math
+import random
 
 import pytest
 from pydantic import ValidationError
@@ -215,6 +216,17 @@ def test_equal_decoded_designs_share_a_key(scenario):
     assert a.to_dict() == {"material": "Al-6061-T6", "tanks": 1, "thickness_mm": 1.5,
                            "shape": "sphere"}
     assert Design.from_dict(a.to_dict()) == a
+
+
+def test_a_design_reads_back_from_its_key_exactly(scenario):
+    rng = random.Random(11)
+    lower, upper, _ = gene_space(scenario)
+    for _ in range(2000):
+        d = decode(scenario, [rng.uniform(a, b) for a, b in zip(lower, upper)])
+        back = Design.from_key(d.key())
+        assert back == d and back.thickness_mm == d.thickness_mm and back.key() == d.key()
+    odd = Design("Al|Li 2195", 3, 0.1 + 0.2, "cylinder")  # a user material named with a bar
+    assert Design.from_key(odd.key()) == odd
 
 
 def test_design_space_is_the_full_grid(scenario):

@@ -1,7 +1,6 @@
 """design cache: the scores the optimiser reads, beside each half; the generation's count of
 undone tasks (the hand-off), its candidates' design keys and the scores known of them; each
-task's reported scores, and its designs column named for what it holds; the optimisation's
-documents as json, stored uncompressed.
+task's scores; the optimisation's documents as json, stored uncompressed.
 
 Finish or cancel running optimisations first: the design cache's key changes with these
 scores (tank_problem.PROBLEM_VERSION 2), so a job running across the upgrade fails at its next
@@ -23,13 +22,13 @@ COLUMNS = ("liquid_mass_fraction", "constraint_violation", "probability_of_no_pe
 # Read and written whole, never queried inside: json keeps the text, jsonb parses every number.
 DOCUMENTS = {"optimisation_generations": ("population", "population_fitness", "candidates",
                                           "rng_state", "stats"),
-             "evaluation_tasks": ("designs",),
+             "evaluation_tasks": ("design_keys",),
              "design_evaluations": ("demise", "survivability")}
 # Documents of a few kB written once per generation or task: PostgreSQL compresses values over
 # 2 kB (pglz), which took 2.3 ms of a generation's 27 kB record against 0.3 ms stored as is.
 UNCOMPRESSED = {"optimisation_generations": ("population", "population_fitness", "candidates",
                                              "rng_state"),
-                "evaluation_tasks": ("designs",)}
+                "evaluation_tasks": ("design_keys",)}
 
 
 def _alter(columns: dict[str, tuple[str, ...]], clause: str) -> None:
@@ -53,7 +52,6 @@ def upgrade() -> None:
         batch.add_column(sa.Column("known_scores", sa.JSON, nullable=True))
     with op.batch_alter_table("evaluation_tasks") as batch:
         batch.add_column(sa.Column("scores", sa.JSON, nullable=True))
-        batch.alter_column("design_keys", new_column_name="designs")
     _alter(DOCUMENTS, "TYPE json USING {c}::json")
     _alter(UNCOMPRESSED, "SET STORAGE EXTERNAL")
 
@@ -62,7 +60,6 @@ def downgrade() -> None:
     _alter(UNCOMPRESSED, "SET STORAGE EXTENDED")
     _alter(DOCUMENTS, "TYPE jsonb USING {c}::jsonb")
     with op.batch_alter_table("evaluation_tasks") as batch:
-        batch.alter_column("designs", new_column_name="design_keys")
         batch.drop_column("scores")
     with op.batch_alter_table("optimisation_generations") as batch:
         batch.drop_column("known_scores")
