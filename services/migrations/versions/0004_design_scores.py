@@ -27,8 +27,8 @@ DOCUMENTS = {"optimisation_generations": ("population", "population_fitness", "c
 # Documents of a few kB written once per generation or task: PostgreSQL compresses values over
 # 2 kB (pglz), which took 2.3 ms of a generation's 27 kB record against 0.3 ms stored as is.
 UNCOMPRESSED = {"optimisation_generations": ("population", "population_fitness", "candidates",
-                                             "rng_state"),
-                "evaluation_tasks": ("design_keys",)}
+                                             "candidate_keys", "known_scores", "rng_state"),
+                "evaluation_tasks": ("design_keys", "scores")}
 
 
 def _alter(columns: dict[str, tuple[str, ...]], clause: str) -> None:
