@@ -82,9 +82,10 @@ def worker_argv(queues: str, concurrency: int, log_level: str, hostname: str,
                 beat: bool = False) -> list[str]:
     """The ``celery worker`` command line. One process (``--concurrency 1``) runs the solo
     pool: its tasks run in the process that reads the queue, without prefork's hand-over to a
-    pool child and back (about 1.5 ms per task, several times per optimisation generation). A
-    killed solo worker's task is redelivered like a killed prefork worker's: it was not
-    acknowledged (acks_late), and the reconciler re-sends it."""
+    pool child and back (1 to 2 ms per task, on an optimisation generation's critical path
+    three times). A solo worker killed mid-task leaves its task unacknowledged (acks_late), as
+    a killed prefork worker does: Redis redelivers it after the visibility timeout, and the
+    optimisation reconciler re-sends it sooner."""
     pool = "solo" if concurrency == 1 else "prefork"
     return (["-A", "workers.celery_app", "worker", "-Q", queues, "--pool", pool,
              "--concurrency", str(concurrency), "--loglevel", log_level, "--hostname", hostname]
