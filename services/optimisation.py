@@ -335,6 +335,7 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
     generation) and the evaluation messages to send once committed."""
     started = time.perf_counter()
     cost: dict[str, float] = {}
+    found: dict[str, dict] = {half: {} for half in HALVES}
     if generation == 0:
         if p.kind == KIND_DESIGN_SWEEP:
             designs = problem.design_space(p.scenario, p.sweep_points)
@@ -348,7 +349,7 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
             raise NotReady(f"generation {generation - 1} of job {job_id} is not evaluated")
         if p.kind == KIND_DESIGN_SWEEP:  # one generation: the grid
             return None, []
-        scores, cost = _fitness(connection, p, job_id, previous)
+        scores, found, cost = _fitness(connection, p, job_id, previous)
         pool_scores = scores if generation == 1 else [*previous["population_fitness"], *scores]
         if generation == 1:  # P_0 was the candidate set itself
             parents, parent_scores, offspring, offspring_scores = previous["candidates"], scores, [], []
@@ -369,7 +370,8 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
                                         offspring_scores, previous["rng_state"])
         population, fitness = nxt.population, [list(f) for f in nxt.fitness]
         candidates, rng_state = nxt.offspring, nxt.rng_state
-    keys, known, tasks, stats = _dispatch(connection, p, job_id, generation, candidates, cost)
+    keys, known, tasks, stats = _dispatch(connection, p, job_id, generation, candidates, cost,
+                                          found)
     stats["step_s"] = time.perf_counter() - started
     record = _record(job_id, generation, "evaluating" if tasks else "evaluated", population,
                      fitness, candidates, keys, rng_state, stats, known)
@@ -395,17 +397,22 @@ def _record(job_id, generation, status, population, fitness, candidates, candida
 
 
 def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: int,
-              candidates: list, cost: dict[str, float]
+              candidates: list, cost: dict[str, float], found: dict[str, dict]
               ) -> tuple[list[str], dict, list[dict], dict]:
     """The candidates' design keys; the scores the cache holds of the halves not sent (half ->
     key -> score); the evaluation tasks of the others (rows to insert), each half in as many
-    chunks as its estimated model time is worth (:func:`_chunks`); and the generation's counts."""
+    chunks as its estimated model time is worth (:func:`_chunks`); and the generation's counts.
+    ``found``: the scores of the generation before's candidates, which the cache holds (an
+    offspring identical to one of them is not looked up)."""
     decoded = p.designs(candidates)
     keys = [d.key() for d in decoded]
     designs = dict(zip(keys, decoded))
-    cache = scores(connection, p.key, designs)
-    known = {half: {k: _score(half, row) for k, row in cache.items() if getattr(row, half)}
-             for half in HALVES}
+    known = {half: {k: found[half][k] for k in designs if k in found[half]} for half in HALVES}
+    unknown = [k for k in designs if not all(k in known[half] for half in HALVES)]
+    for k, row in scores(connection, p.key, unknown).items():
+        for half in HALVES:
+            if getattr(row, half):
+                known[half][k] = _score(half, row)
     settings = get_settings()
     tasks: list[dict] = []
     now = utcnow()
@@ -448,10 +455,11 @@ def _score(half: str, row) -> list | float | None:
 
 
 def _fitness(connection: Connection, p: JobProblem, job_id: str,
-             previous) -> tuple[list[list[float]], dict[str, float]]:
+             previous) -> tuple[list[list[float]], dict[str, dict], dict[str, float]]:
     """(LMF, PNP, constraint violation) of each candidate of the ``previous`` generation, in
-    order, from the scores the cache held at its dispatch and those its tasks reported; and
-    the model seconds per design its tasks measured, per half."""
+    order, from the scores the cache held at its dispatch and those its tasks reported; those
+    scores (half -> key -> score); and the model seconds per design its tasks measured, per
+    half."""
     known = previous["known_scores"] or {half: {} for half in HALVES}
     found = {half: dict(known[half]) for half in HALVES}
     seconds = {half: [0.0, 0] for half in HALVES}
@@ -467,7 +475,7 @@ def _fitness(connection: Connection, p: JobProblem, job_id: str,
             raise RuntimeError(f"design {key} has no complete evaluation")
         lmf, violation = demise[key]
         out.append(problem.scored_fitness(p.scenario, lmf, violation, survivability[key]))
-    return out, {half: total / count for half, (total, count) in seconds.items() if count}
+    return out, found, {half: total / count for half, (total, count) in seconds.items() if count}
 
 
 def _rows(connection: Connection, p: JobProblem, genes: list[list[float]]) -> list[dict]:
