@@ -3,10 +3,11 @@
 * wall time of the reference scenario (2000 kg, 10 years, at most 3 tanks; population 80, 60
   generations) from POST to completed, through uvicorn, Redis, two worker processes and
   PostgreSQL, with an empty design cache (SERVICE.md 5: <= 60 s on 2 cores);
-* queue overhead per generation with free models (budget 20 ms): the same scenario again, the
-  design cache holding every design, yet every design sent through the queues (the tasks report
-  the cached scores and run no model); the median time from one generation's record to the
-  next: the step (NSGA-II, dispatch, records), the messages, the tasks and the hand-off. The
+* queue overhead per generation with free models (budget 20 ms): the same scenario again, three
+  runs, the design cache holding every design, yet every design sent through the queues (the
+  tasks report the cached scores and run no model); the median time from one generation's
+  record to the next over the runs' generations: the step (NSGA-II, dispatch, records), the
+  messages, the tasks and the hand-off. The
   scheduler sizes a generation's tasks by their measured model time, so free models go out as
   one task per queue; the same run with the tasks forced to evaluation_tasks_per_queue (two)
   is reported beside it;
@@ -60,26 +61,34 @@ FREE = {"DEMISURV_DISPATCH_CACHED_DESIGNS": "true"}
 SPLIT = FREE | {"DEMISURV_EVALUATION_CHUNK_S": "1e-9"}
 
 
-def _per_generation(engine, job_id: str) -> float:
-    """Median time from one generation's record to the next (the job's start, when fresh
-    workers load their caches, and its end, the plots, are not in it)."""
+FREE_RUNS = 3  # the machine's speed drifts over seconds: pool three runs' generations
+
+
+def _per_generation(engine, job_ids: list[str]) -> float:
+    """Median time from one generation's record to the next, over the jobs' generations (a
+    job's start, when fresh workers load their caches, and its end, the plots, are not in
+    it)."""
+    gaps = []
     with engine.connect() as c:
-        created = [float(t) for (t,) in c.execute(text(
-            "SELECT extract(epoch FROM created_at) FROM optimisation_generations "
-            "WHERE job_id = :j ORDER BY generation"), {"j": job_id})]
-    return statistics.median(b - a for a, b in zip(created, created[1:]))
+        for job_id in job_ids:
+            created = [float(t) for (t,) in c.execute(text(
+                "SELECT extract(epoch FROM created_at) FROM optimisation_generations "
+                "WHERE job_id = :j ORDER BY generation"), {"j": job_id})]
+            gaps += [b - a for a, b in zip(created, created[1:])]
+    return statistics.median(gaps)
 
 
 def _stack_run() -> tuple[dict, float, float, float, list[float], list[float]]:
-    """The reference run with an empty cache; then the same run twice with free models."""
+    """The reference run with an empty cache; then the same run with free models, three times
+    with tasks sized by their model time and once forced into two tasks per queue."""
     logs = tempfile.mkdtemp(prefix="demisurv-bench-workers-")
     with backing_services() as (env, backing), gateway(env) as base:
         with workers(env, 2, logs):
             job, wall = _optimise(base)
         with workers(env | FREE, 2, logs):
-            free, _ = _optimise(base)
+            free = [_optimise(base)[0]["id"] for _ in range(FREE_RUNS)]
         with workers(env | SPLIT, 2, logs):
-            split, _ = _optimise(base)
+            split = [_optimise(base)[0]["id"]]
         engine = create_engine(env["DEMISURV_DATABASE_URL"])
         with engine.connect() as c:
             created = dict(c.execute(text(
@@ -91,8 +100,8 @@ def _stack_run() -> tuple[dict, float, float, float, list[float], list[float]]:
             steps = [float(s) for (s,) in c.execute(text(
                 "SELECT (stats->>'step_s')::float FROM optimisation_generations "
                 "WHERE job_id = :j AND generation > 0"), {"j": job["id"]})]
-        free_generation = _per_generation(engine, free["id"])
-        split_generation = _per_generation(engine, split["id"])
+        free_generation = _per_generation(engine, free)
+        split_generation = _per_generation(engine, split)
         engine.dispose()
     overhead = [float(created[k + 1] - created[k]) - float(model.get(k, 0.0)) / 2
                 for k in sorted(created) if k + 1 in created]
@@ -143,8 +152,8 @@ def run() -> list[dict]:
         {"name": "optimisation: queue overhead per generation, free models", "budget": 20.0,
          "value": free_per_generation * 1e3, "unit": "ms",
          "notes": "the run again, every design sent through the queues with its cached score; "
-                  "median time from one generation's record to the next; one task per queue "
-                  "(tasks sized by measured model time)"},
+                  f"median time from one generation's record to the next over {FREE_RUNS} "
+                  "runs; one task per queue (tasks sized by measured model time)"},
         {"name": "optimisation: the same, two tasks per queue", "value":
          split_per_generation * 1e3, "unit": "ms",
          "notes": "every half split in evaluation_tasks_per_queue tasks whatever its model time"},
