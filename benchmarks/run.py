@@ -3,6 +3,11 @@
 Each ``benchmarks/bench_*.py`` exposes ``run() -> list[dict]``; a dict has at least
 ``name``, ``value``, ``unit`` and may add ``budget`` (same unit), ``better`` ("lower" or
 "higher") and ``notes``. Figures are reported, never asserted.
+
+Modules run one after another with a pause between them (``--settle``): this 2-core machine
+runs slower for a while after sustained load (the free-model queue overhead measured 24 ms
+right after the demise benchmark's compile runs, 18 ms after 30 s idle), so each module starts
+on a rested machine instead of inheriting the one before's load.
 """
 
 from __future__ import annotations
@@ -23,11 +28,16 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", default="bench-report.json")
     parser.add_argument("--only", help="run modules whose name contains this text")
+    parser.add_argument("--settle", type=float, default=30.0,
+                        help="seconds idle before each module after the first")
     args = parser.parse_args(argv)
     rows: list[dict] = []
-    for info in sorted(pkgutil.iter_modules(benchmarks.__path__), key=lambda m: m.name):
-        if not info.name.startswith("bench_") or (args.only and args.only not in info.name):
-            continue
+    selected = [info for info in sorted(pkgutil.iter_modules(benchmarks.__path__),
+                                        key=lambda m: m.name)
+                if info.name.startswith("bench_") and (not args.only or args.only in info.name)]
+    for index, info in enumerate(selected):
+        if index:
+            time.sleep(args.settle)
         module = importlib.import_module(f"benchmarks.{info.name}")
         started = time.perf_counter()
         for row in module.run():
