@@ -14,6 +14,7 @@ from sqlalchemy.orm import Session
 
 from services.settings import get_settings
 
+
 def _dumps(value) -> str:
     return orjson.dumps(value, option=orjson.OPT_SERIALIZE_NUMPY).decode()
 

@@ -60,13 +60,6 @@ def start_job(session: Session, job_id: str) -> Job | None:
     return session.get(Job, job_id, populate_existing=True)
 
 
-def mark_running(session: Session, job_id: str) -> None:
-    """queued -> running, without counting an attempt (a multi-step job's steps are many)."""
-    now = utcnow()
-    session.execute(update(Job).where(Job.id == job_id, Job.status == "queued")
-                    .values(status="running", started_at=now, updated_at=now))
-
-
 def request_cancel(session: Session, job_id: str) -> bool:
     """Ask a job to stop at its next boundary; False if it is final already."""
     done = session.execute(
@@ -80,12 +73,10 @@ def cancel_job(session: Session, job_id: str) -> bool:
     return _finish(session, job_id, "cancelled")
 
 
-def set_progress(session: Session, job_id: str, progress: dict[str, Any],
-                 commit: bool = True) -> None:
+def set_progress(session: Session, job_id: str, progress: dict[str, Any]) -> None:
     session.execute(update(Job).where(Job.id == job_id, Job.status == "running")
                     .values(progress=progress, updated_at=utcnow()))
-    if commit:
-        session.commit()
+    session.commit()
 
 
 def _finish(session: Session, job_id: str, status: str, **values: Any) -> bool:

@@ -34,7 +34,7 @@ import math
 import time
 from collections import OrderedDict
 from datetime import timedelta
-from typing import Any, Callable, Iterable
+from typing import Any, Callable, Iterable, Mapping
 
 from sqlalchemy import (Connection, String, and_, bindparam, case, func, insert, select, true,
                         update)
@@ -349,13 +349,15 @@ def _create_record(connection: Connection, p: JobProblem, job_id: str, generatio
             raise NotReady(f"generation {generation - 1} of job {job_id} is not evaluated")
         if p.kind == KIND_DESIGN_SWEEP:  # one generation: the grid
             return None, []
-        scores, found, cost = _fitness(connection, p, job_id, previous)
-        pool_scores = scores if generation == 1 else [*previous["population_fitness"], *scores]
+        evaluated, found, cost = _fitness(connection, p, job_id, previous)
+        pool_scores = (evaluated if generation == 1
+                       else [*previous["population_fitness"], *evaluated])
         if generation == 1:  # P_0 was the candidate set itself
-            parents, parent_scores, offspring, offspring_scores = previous["candidates"], scores, [], []
+            parents, parent_scores, offspring, offspring_scores = (previous["candidates"],
+                                                                   evaluated, [], [])
         else:
             parents, parent_scores = previous["population"], previous["population_fitness"]
-            offspring, offspring_scores = previous["candidates"], scores
+            offspring, offspring_scores = previous["candidates"], evaluated
         if generation > p.last_generation:  # survivors only: the final population
             chosen = optimiser.select_survivors(p.settings, p.bounds, parents, parent_scores,
                                                 offspring, offspring_scores)
@@ -412,7 +414,7 @@ def _dispatch(connection: Connection, p: JobProblem, job_id: str, generation: in
     for k, row in scores(connection, p.key, unknown).items():
         for half in HALVES:
             if getattr(row, half):
-                known[half][k] = _score(half, row)
+                known[half][k] = _score(half, row._mapping)
     settings = get_settings()
     tasks: list[dict] = []
     now = utcnow()
@@ -447,11 +449,12 @@ def _chunks(designs: int, seconds_per_design: float | None, settings) -> int:
     return max(1, min(most, worth))
 
 
-def _score(half: str, row) -> list | float | None:
-    """A half's score as the tasks report it: [LMF, violation] or PNP."""
+def _score(half: str, columns: Mapping[str, Any]) -> list | float | None:
+    """A half's score as the tasks report it, from its design-cache columns (a cache row, or
+    what :func:`_half_scores` computed): [LMF, violation] or PNP."""
     if half == "demise":
-        return [row.liquid_mass_fraction, row.constraint_violation]
-    return row.probability_of_no_penetration
+        return [columns["liquid_mass_fraction"], columns["constraint_violation"]]
+    return columns["probability_of_no_penetration"]
 
 
 def _fitness(connection: Connection, p: JobProblem, job_id: str,
@@ -570,8 +573,7 @@ def evaluate_chunk(job_id: str, generation: int, half: str, chunk: int, send: Se
             value = evaluate(p.context, design)
             scored = _half_scores(p, half, design, value)
             values.append((key, value, scored))
-            reported[key] = (list(scored.values()) if half == "demise"
-                             else scored["probability_of_no_penetration"])
+            reported[key] = _score(half, scored)
         _store_halves(connection, p.key, half, values)
         flipped = connection.execute(_FLIP, ids | {
             "p_now": utcnow(), "p_compute_s": time.perf_counter() - started,

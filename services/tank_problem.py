@@ -371,6 +371,11 @@ def scenario_key(scenario: Scenario, materials: Mapping[str, Material] | None = 
 # designs and genes
 
 
+def _design_key(material: str, shape: str, tanks: int, thickness_mm: float) -> str:
+    """:meth:`Design.key` of canonical values (read back by :meth:`Design.from_key`)."""
+    return f"{material}|{shape}|{tanks}|{thickness_mm:.{THICKNESS_DECIMALS}f}"
+
+
 @dataclass(frozen=True)
 class Design:
     """One tank design: all tanks share material, shape and wall thickness (MODELS.md 6.3).
@@ -393,8 +398,8 @@ class Design:
         object.__setattr__(self, "tanks", tanks)
         object.__setattr__(self, "thickness_mm", round(t, THICKNESS_DECIMALS) + 0.0)
         # formatted once: the orchestrator looks designs up by key several times per step
-        object.__setattr__(self, "_key", f"{self.material}|{self.shape}|{tanks}|"
-                                         f"{self.thickness_mm:.{THICKNESS_DECIMALS}f}")
+        object.__setattr__(self, "_key", _design_key(self.material, self.shape, tanks,
+                                                     self.thickness_mm))
 
     @classmethod
     def _from_valid(cls, material: str, tanks: int, thickness_mm: float, shape: str) -> Design:
@@ -405,8 +410,7 @@ class Design:
         thickness_mm = round(thickness_mm, THICKNESS_DECIMALS) + 0.0
         for name, value in (("material", material), ("tanks", tanks),
                             ("thickness_mm", thickness_mm), ("shape", shape),
-                            ("_key", f"{material}|{shape}|{tanks}|"
-                                     f"{thickness_mm:.{THICKNESS_DECIMALS}f}")):
+                            ("_key", _design_key(material, shape, tanks, thickness_mm))):
             object.__setattr__(design, name, value)
         return design
 
