@@ -8,8 +8,8 @@ from celery import Celery
 from fastapi import Depends, Request
 from sqlalchemy.orm import Session
 
-from services.db import session_scope
-from services.settings import Settings
+from services.platform.db import session_scope
+from services.platform.settings import Settings
 
 
 # Dependencies that do no I/O are ``async def``: FastAPI runs a plain ``def`` dependency in the

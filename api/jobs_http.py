@@ -12,12 +12,12 @@ from fastapi import Header, HTTPException, Response
 from pydantic import BaseModel
 from starlette.concurrency import run_in_threadpool
 
-from services import jobs
-from services.db import get_autocommit_engine, session_scope
-from services.materials import materials
-from services.orm import FINAL_STATUSES
-from services.queue import send
-from services.settings import Settings
+from services.platform import jobs
+from services.platform.db import get_autocommit_engine, session_scope
+from services.platform.materials import materials
+from services.platform.orm import FINAL_STATUSES
+from services.platform.queue import send
+from services.platform.settings import Settings
 
 PreferHeader = Annotated[str | None, Header(description="RFC 7240, e.g. wait=30")]
 _WAIT = re.compile(r"(?:^|[,;\s])wait\s*=\s*\"?(\d+(?:\.\d+)?)\"?", re.IGNORECASE)

@@ -7,8 +7,8 @@ from fastapi import FastAPI
 from api import problems
 from api.routes import (budgets, health, materials, optimisations, reentry, survivability,
                         sweeps)
-from services.queue import make_celery
-from services.settings import Settings, get_settings
+from services.platform.queue import make_celery
+from services.platform.settings import Settings, get_settings
 
 DESCRIPTION = (
     "Spacecraft design-for-demise and design-for-survivability. Work that runs models is "

@@ -8,7 +8,7 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
-from services.errors import InputError, format_error, format_loc, pydantic_errors
+from services.platform.errors import InputError, format_error, format_loc, pydantic_errors
 
 PROBLEM = "application/problem+json"
 

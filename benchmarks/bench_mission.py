@@ -6,7 +6,7 @@ import time
 
 from benchmarks.timing import median_seconds
 from models.mission import mission_budget
-from services.mission import MissionSweepRequest, run_mission_sweep
+from services.analyses.mission import MissionSweepRequest, run_mission_sweep
 
 
 def _median_us(fn, repeat: int = 2000) -> float:

@@ -32,10 +32,11 @@ from sqlalchemy import create_engine, text
 
 from benchmarks.stack import backing_services, gateway, workers
 from models.materials import material_table
-from services import optimiser, quality
-from services import tank_problem as problem
-from services.optimisation import optimiser_settings
-from services.optimisation_local import evaluate_in_worker, init_worker
+from services.optimisation import optimiser
+from services.optimisation import quality
+from services.optimisation import problem
+from services.optimisation.orchestrator import optimiser_settings
+from services.optimisation.local import evaluate_in_worker, init_worker
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = json.loads((ROOT / "examples/optimisation/reference.json").read_text())

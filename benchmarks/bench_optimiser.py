@@ -14,14 +14,14 @@ import math
 import random
 import time
 
-from services.optimiser import (
+from services.optimisation.optimiser import (
     Bounds,
     OptimiserSettings,
     initial_population,
     next_generation,
     optimise,
 )
-from services.quality import normalised_hypervolume
+from services.optimisation.quality import normalised_hypervolume
 from benchmarks.timing import median_seconds
 
 # the tank problem's gene layout: material (3), tanks 1..3, thickness 0.5..5 mm, shape (2)

@@ -6,7 +6,7 @@ import time
 
 from models.materials import material_table
 from models.survivability.environment import builtin_environment
-from services.survivability import tank_design_pnp, tank_scenario
+from services.analyses.survivability import tank_design_pnp, tank_scenario
 from benchmarks.timing import median_seconds
 
 

@@ -22,7 +22,7 @@ IMPLIED_BUDGET_MS = 60.0 * 2 / (80 * 61) * 1e3
 
 def run() -> list[dict]:
     from models.materials import material_table
-    from services.tank_problem import (
+    from services.optimisation.problem import (
         Scenario,
         build_context,
         combine,

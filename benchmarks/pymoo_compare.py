@@ -3,7 +3,7 @@ hypervolume "reported beside pymoo's NSGA-II on the same problem with the same n
 evaluations").
 
 pymoo is optional (``pip install pymoo``; tested with pymoo 0.6.2), imported only when called.
-The run mirrors :mod:`services.optimiser` as closely as pymoo allows:
+The run mirrors :mod:`services.optimisation.optimiser` as closely as pymoo allows:
 
 * same gene space (``bounds.gene_lower`` / ``gene_upper``: integer genes real-coded on bounds
   widened by 0.5, decoded by the callable), same population;
@@ -33,7 +33,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from services.optimiser import Bounds, OptimiserSettings, normalise_fitness
+from services.optimisation.optimiser import Bounds, OptimiserSettings, normalise_fitness
 
 
 def pymoo_nsga2_front(evaluate_genes: Callable[[list[list[float]]], Sequence[Sequence]], bounds: Bounds,
@@ -89,9 +89,9 @@ def pymoo_nsga2_front(evaluate_genes: Callable[[list[list[float]]], Sequence[Seq
     return out
 
 
-if __name__ == "__main__":  # ZDT1 (10 genes), reference settings: pymoo beside services.optimiser
-    from services.optimiser import optimise
-    from services.quality import normalised_hypervolume
+if __name__ == "__main__":  # ZDT1 (10 genes), reference settings: pymoo beside services.optimisation.optimiser
+    from services.optimisation.optimiser import optimise
+    from services.optimisation.quality import normalised_hypervolume
 
     def zdt1_max(g):
         f1 = g[0]

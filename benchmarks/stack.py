@@ -84,7 +84,7 @@ def gateway(env: dict):
 @contextlib.contextmanager
 def workers(env: dict, count: int, logdir: str):
     """``count`` Celery workers, each one process on every queue; the first runs the beat."""
-    from services.settings import QUEUES
+    from services.platform.settings import QUEUES
 
     processes = []
     try:

@@ -15,7 +15,7 @@ from typing import Any, Callable
 
 from pydantic import BaseModel, ValidationError
 
-from services.errors import InputError, format_error, pydantic_errors
+from services.platform.errors import InputError, format_error, pydantic_errors
 
 EXIT_BAD_INPUT = 2
 
@@ -48,7 +48,7 @@ def emit(obj: Any) -> None:
 # -- commands ---------------------------------------------------------------------------------
 
 def cmd_budget(args: argparse.Namespace) -> int:
-    from services.mission import MissionBudgetRequest, budget_response
+    from services.analyses.mission import MissionBudgetRequest, budget_response
 
     emit(budget_response(validate(MissionBudgetRequest, read_json(args.file))))
     return 0
@@ -57,8 +57,8 @@ def cmd_budget(args: argparse.Namespace) -> int:
 def _materials():
     """Built-in and file materials (the CLI does not read the service's database)."""
     from models.materials import material_table
-    from services.materials import file_materials
-    from services.settings import get_settings
+    from services.platform.materials import file_materials
+    from services.platform.settings import get_settings
 
     return material_table(file_materials(get_settings()))
 
@@ -72,8 +72,8 @@ def _emit_analysis(outcome, plot_path: str | None) -> None:
 
 
 def cmd_reentry(args: argparse.Namespace) -> int:
-    from services.analyses import analyse_reentry
-    from services.reentry import ReentryConfig, check_reentry_config, parse_reentry_csv
+    from services.analyses.runner import analyse_reentry
+    from services.analyses.reentry import ReentryConfig, check_reentry_config, parse_reentry_csv
 
     text = sys.stdin.read() if args.file in (None, "-") else open(args.file).read()
     if (args.file or "").lower().endswith(".csv") or not text.lstrip().startswith("{"):
@@ -92,8 +92,8 @@ def cmd_reentry(args: argparse.Namespace) -> int:
 
 
 def cmd_survivability(args: argparse.Namespace) -> int:
-    from services.analyses import analyse_survivability
-    from services.survivability import SurvivabilityRequest, check_survivability_request
+    from services.analyses.runner import analyse_survivability
+    from services.analyses.survivability import SurvivabilityRequest, check_survivability_request
 
     request = validate(SurvivabilityRequest, read_json(args.file))
     table = _materials()
@@ -105,7 +105,7 @@ def cmd_survivability(args: argparse.Namespace) -> int:
 def cmd_ble(args: argparse.Namespace) -> int:
     from pydantic import TypeAdapter
 
-    from services.survivability import BleRequest, critical_diameter
+    from services.analyses.survivability import BleRequest, critical_diameter
 
     adapter = TypeAdapter(BleRequest)
     try:
@@ -117,7 +117,7 @@ def cmd_ble(args: argparse.Namespace) -> int:
 
 
 def _scenario(path: str):
-    from services.tank_problem import Scenario, check_scenario
+    from services.optimisation.problem import Scenario, check_scenario
 
     scenario = validate(Scenario, read_json(path))
     table = _materials()
@@ -126,7 +126,7 @@ def _scenario(path: str):
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from services.tank_problem import DesignIn, check_design, evaluate_design, parse_design
+    from services.optimisation.problem import DesignIn, check_design, evaluate_design, parse_design
 
     scenario, table = _scenario(args.scenario)
     try:
@@ -156,14 +156,14 @@ def _write_front(out_dir: str, front: list[dict], evaluated: list[dict] | None,
                  png: bytes | None = None) -> None:
     import pathlib
 
-    from services.optimisation import front_csv
+    from services.optimisation.orchestrator import front_csv
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "front.json").write_text(json.dumps(front, indent=2, allow_nan=False) + "\n")
     (out / "front.csv").write_text(front_csv(front))
     if png is None:
-        from services.front_plot import front_figure
+        from services.optimisation.plots import front_figure
 
         png = front_figure(front, "png", all_points=evaluated)
     (out / "front.png").write_bytes(png)
@@ -173,7 +173,7 @@ def _write_front(out_dir: str, front: list[dict], evaluated: list[dict] | None,
 
 def cmd_optimise(args: argparse.Namespace) -> int:
     if args.local:
-        from services.optimisation_local import run_local
+        from services.optimisation.local import run_local
 
         scenario, table = _scenario(args.file)
         result = run_local(scenario, table, args.processes, on_generation=_progress_bar)
@@ -213,8 +213,8 @@ def _optimise_remote(args: argparse.Namespace) -> int:
 
 
 def cmd_migrate(_args: argparse.Namespace) -> int:
-    from services.migrate import upgrade
-    from services.settings import get_settings
+    from services.platform.migrate import upgrade
+    from services.platform.settings import get_settings
 
     upgrade()
     print(f"database at head: {get_settings().sqlalchemy_url}", file=sys.stderr)
@@ -236,8 +236,8 @@ def cmd_api(args: argparse.Namespace) -> int:
 
 
 def cmd_worker(args: argparse.Namespace) -> int:
-    from services.queue import worker_argv
-    from services.settings import QUEUES, get_settings
+    from services.platform.queue import worker_argv
+    from services.platform.settings import QUEUES, get_settings
 
     queues = args.queues or ",".join(QUEUES)
     unknown = set(queues.split(",")) - set(QUEUES)

@@ -13,9 +13,9 @@ import sys
 import time
 import urllib.request
 
-from services.migrate import upgrade
-from services.queue import worker_argv
-from services.settings import QUEUES, get_settings
+from services.platform.migrate import upgrade
+from services.platform.queue import worker_argv
+from services.platform.settings import QUEUES, get_settings
 
 STOP_TIMEOUT_S = 15.0
 

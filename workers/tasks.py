@@ -3,10 +3,10 @@ only for transient errors (database or broker away); model errors are recorded o
 
 from __future__ import annotations
 
-from services import optimisation
-from services.analyses import (TRANSIENT_ERRORS, compute_mission_sweep, compute_reentry,
+from services.optimisation import orchestrator as optimisation
+from services.analyses.runner import (TRANSIENT_ERRORS, compute_mission_sweep, compute_reentry,
                                compute_survivability, guarded, run_job)
-from services.queue import send
+from services.platform.queue import send
 from workers.celery_app import app
 
 RETRY = {"autoretry_for": TRANSIENT_ERRORS, "retry_backoff": True, "retry_backoff_max": 60,

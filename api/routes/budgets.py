@@ -5,7 +5,7 @@ from typing import Any
 from fastapi import APIRouter
 
 from api.problems import PROBLEM_RESPONSES
-from services.mission import MissionBudgetRequest, budget_response
+from services.analyses.mission import MissionBudgetRequest, budget_response
 
 router = APIRouter(prefix="/v1/mission-budgets", tags=["mission sizing"])
 

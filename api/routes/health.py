@@ -5,8 +5,8 @@ from fastapi.responses import JSONResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.deps import SettingsDep
-from services.db import ping as ping_database
-from services.queue import ping_broker
+from services.platform.db import ping as ping_database
+from services.platform.queue import ping_broker
 
 router = APIRouter(tags=["health"])
 

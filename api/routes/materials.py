@@ -4,7 +4,7 @@ from fastapi import APIRouter, HTTPException, Response
 
 from api.deps import SessionDep, SettingsDep
 from api.problems import PROBLEM_RESPONSES
-from services.materials import MaterialIn, add_material, materials
+from services.platform.materials import MaterialIn, add_material, materials
 
 router = APIRouter(prefix="/v1/materials", tags=["materials"])
 

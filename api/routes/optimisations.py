@@ -9,11 +9,11 @@ from api.deps import CeleryDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
                            read_job, requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
-from services import jobs
-from services.db import session_scope
-from services.optimisation import (KIND_OPTIMISATION, STEP_TASK, front_csv, generations,
+from services.platform import jobs
+from services.platform.db import session_scope
+from services.optimisation.orchestrator import (KIND_OPTIMISATION, STEP_TASK, front_csv, generations,
                                    job_input)
-from services.tank_problem import Scenario, check_scenario
+from services.optimisation.problem import Scenario, check_scenario
 
 router = APIRouter(prefix="/v1/optimisations", tags=["optimisation"])
 NOT_DONE = {404: {"description": "unknown id"}, 409: {"description": "not completed"}}

@@ -6,8 +6,8 @@ from api.deps import CeleryDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
                            requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
-from services.analyses import KIND_REENTRY
-from services.reentry import ReentryConfig, check_reentry_config
+from services.analyses.runner import KIND_REENTRY
+from services.analyses.reentry import ReentryConfig, check_reentry_config
 
 router = APIRouter(prefix="/v1/reentry-analyses", tags=["demise"])
 TASK = "demisurv.demise.reentry_analysis"

@@ -6,8 +6,8 @@ from api.deps import CeleryDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
                            requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
-from services.analyses import KIND_SURVIVABILITY
-from services.survivability import SurvivabilityRequest, check_survivability_request
+from services.analyses.runner import KIND_SURVIVABILITY
+from services.analyses.survivability import SurvivabilityRequest, check_survivability_request
 
 router = APIRouter(prefix="/v1/survivability-analyses", tags=["survivability"])
 TASK = "demisurv.survivability.survivability_analysis"

@@ -10,11 +10,11 @@ from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_ma
                            requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
 from api.routes.optimisations import front_response
-from services.analyses import KIND_MISSION_SWEEP
-from services.errors import register_union_tags
-from services.mission import MissionSweepRequest
-from services.optimisation import KIND_DESIGN_SWEEP, STEP_TASK, job_input
-from services.tank_problem import Scenario, check_scenario
+from services.analyses.runner import KIND_MISSION_SWEEP
+from services.platform.errors import register_union_tags
+from services.analyses.mission import MissionSweepRequest
+from services.optimisation.orchestrator import KIND_DESIGN_SWEEP, STEP_TASK, job_input
+from services.optimisation.problem import Scenario, check_scenario
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
 register_union_tags("sweep:mission_sizing", "sweep:design_space")

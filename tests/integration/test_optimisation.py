@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from models.materials import material_table
-from services.optimisation_local import run_local
-from services.tank_problem import Scenario
+from services.optimisation.local import run_local
+from services.optimisation.problem import Scenario
 from tests.integration.conftest import wait_until
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -20,8 +20,8 @@ import pytest
 from sqlalchemy import create_engine, make_url, text
 
 from models.materials import material_table
-from services.optimisation_local import run_local
-from services.tank_problem import Scenario
+from services.optimisation.local import run_local
+from services.optimisation.problem import Scenario
 from tests.integration.conftest import (DEMISURV, POSTGRES_ADMIN_URL, Stack, free_port, http_ok,
                                         spawn, wait_until)
 

@@ -7,8 +7,8 @@ import time
 import httpx
 from sqlalchemy import create_engine, text
 
-from services.queue import make_celery
-from services.settings import Settings
+from services.platform.queue import make_celery
+from services.platform.settings import Settings
 from tests.integration.conftest import DEMISURV, free_port, http_ok, spawn, wait_until
 
 REFERENCE = {"spacecraft_mass_kg": 4085, "cross_section_m2": 18, "altitude_km": 817,
@@ -143,7 +143,7 @@ def test_migrations_on_postgresql_match_the_orm(stack):
     from alembic.autogenerate import compare_metadata
     from alembic.migration import MigrationContext
 
-    from services.orm import Base
+    from services.platform.orm import Base
 
     engine = create_engine(stack.database_url)
     with engine.connect() as connection:

@@ -2,8 +2,8 @@
 
 import pytest
 
-from services.migrate import upgrade
-from services.settings import Settings
+from services.platform.migrate import upgrade
+from services.platform.settings import Settings
 
 
 @pytest.fixture

@@ -5,7 +5,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from services.settings import QUEUES
+from services.platform.settings import QUEUES
 
 ROOT = Path(__file__).resolve().parents[2]
 COMPOSE = yaml.safe_load((ROOT / "docker-compose.yml").read_text())

@@ -10,9 +10,9 @@ import pydantic
 import pytest
 
 from models.materials import material_table
-from services.errors import InputError
-from services.reentry import ReentryConfig, check_reentry_config, parse_reentry_csv, run_reentry
-from services.reentry_plot import trajectory_png
+from services.platform.errors import InputError
+from services.analyses.reentry import ReentryConfig, check_reentry_config, parse_reentry_csv, run_reentry
+from services.analyses.reentry_plot import trajectory_png
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "reentry"
 MATERIALS = material_table()

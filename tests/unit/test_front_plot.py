@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 from matplotlib.colors import to_rgba
 
-from services import front_plot
-from services.front_plot import (
+from services.optimisation import plots as front_plot
+from services.optimisation.plots import (
     MATERIAL_COLOURS,
     build_front_figure,
     build_trend_figure,

@@ -3,9 +3,9 @@
 from alembic.autogenerate import compare_metadata
 from alembic.migration import MigrationContext
 
-from services import jobs
-from services.db import get_engine, session_scope
-from services.orm import Base
+from services.platform import jobs
+from services.platform.db import get_engine, session_scope
+from services.platform.orm import Base
 
 
 def test_migrations_create_exactly_the_orm_schema(settings):

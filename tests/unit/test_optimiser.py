@@ -13,7 +13,7 @@ from dataclasses import asdict
 import pytest
 from deap import tools
 
-from services.optimiser import (
+from services.optimisation.optimiser import (
     Bounds,
     OptimiserSettings,
     _Individual,
@@ -27,7 +27,7 @@ from services.optimiser import (
     rng_state_from_json,
     select_survivors,
 )
-from services.quality import normalised_hypervolume
+from services.optimisation.quality import normalised_hypervolume
 
 # The tank problem's shape of genes: material (3 choices), tanks 1..3, thickness 0.5..5 mm, shape.
 TANK_LIKE = Bounds(lower=[0, 1, 0.5, 0], upper=[2, 3, 5.0, 1], is_integer=[True, True, False, True])
@@ -307,7 +307,7 @@ def test_arrival_order_of_evaluations_does_not_matter():
 
 _WORKER = r"""
 import json, math, random, sys
-from services.optimiser import Bounds, OptimiserSettings, initial_population, next_generation
+from services.optimisation.optimiser import Bounds, OptimiserSettings, initial_population, next_generation
 def zdt1_max(genes):
     f1 = genes[0]
     g = 1.0 + 9.0 * sum(genes[1:]) / (len(genes) - 1)
@@ -365,5 +365,5 @@ def test_a_constrained_front_is_found_on_the_constraint_boundary():
     result = optimise(OptimiserSettings(population=40, generations=40, mutation_probability=0.5, seed=3), b,
                       evaluate)
     assert all(f[2] == 0.0 for f in result.fitness)
-    from services.quality import hypervolume_2d
+    from services.optimisation.quality import hypervolume_2d
     assert hypervolume_2d([f[:2] for f in result.fitness], (0.0, 0.0)) >= 0.97 * math.pi / 4

@@ -7,7 +7,7 @@ import random
 
 import pytest
 
-from services.quality import (
+from services.optimisation.quality import (
     dominates,
     hypervolume_2d,
     hypervolume_ratio,

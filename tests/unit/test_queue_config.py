@@ -2,8 +2,8 @@
 
 import pytest
 
-from services.queue import TASKS, celery_config
-from services.settings import QUEUES, Settings
+from services.platform.queue import TASKS, celery_config
+from services.platform.settings import QUEUES, Settings
 
 
 def config():
@@ -52,7 +52,7 @@ def test_a_broker_away_is_transient_for_a_task_not_a_failure_of_its_job():
     is retried and the reconciler re-sends the step (tests/integration/test_reliability.py)."""
     from kombu.exceptions import OperationalError as BrokerUnavailable
 
-    from services.analyses import guarded
+    from services.analyses.runner import guarded
 
     def hand_off():
         raise BrokerUnavailable("Error 111 connecting to 127.0.0.1:6379. Connection refused.")

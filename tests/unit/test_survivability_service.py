@@ -4,8 +4,8 @@ import pytest
 from pydantic import TypeAdapter, ValidationError
 
 from models.materials import material_table
-from services.errors import InputError
-from services.survivability import (
+from services.platform.errors import InputError
+from services.analyses.survivability import (
     BleRequest,
     SurvivabilityRequest,
     check_survivability_request,
@@ -121,7 +121,7 @@ def test_fast_entry_reports_a_layout_that_does_not_fit_as_infeasible():
 
 
 def test_flux_png_is_a_png_image():
-    from services.survivability_plot import flux_png
+    from services.analyses.survivability_plot import flux_png
     doc = request().model_dump()
     doc["options"] = {"include_elements": True}
     png = flux_png(run_survivability(SurvivabilityRequest.model_validate(doc), MATERIALS))

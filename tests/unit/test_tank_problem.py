@@ -7,12 +7,12 @@ import random
 import pytest
 from pydantic import ValidationError
 
-import services.tank_problem as tp
+import services.optimisation.problem as tp
 from models.materials import material_table
 from models.mission import cube_side_m
-from services.errors import InputError
-from services.survivability import tank_design_pnp, tank_scenario
-from services.tank_problem import (
+from services.platform.errors import InputError
+from services.analyses.survivability import tank_design_pnp, tank_scenario
+from services.optimisation.problem import (
     Design,
     Scenario,
     check_scenario,
@@ -482,7 +482,7 @@ def test_every_example_scenario_is_valid(materials):
 
 
 def test_objectives_are_exact_when_the_resolution_is_zero():
-    from services.tank_problem import Design, Scenario, evaluate_design
+    from services.optimisation.problem import Design, Scenario, evaluate_design
 
     scenario = Scenario.model_validate({"objectives": {"lmf_resolution": 0}})
     r = evaluate_design(scenario, None, Design("A316", 2, 1.5, "cylinder"))
@@ -492,8 +492,8 @@ def test_objectives_are_exact_when_the_resolution_is_zero():
 def test_fully_melting_tanks_rank_equal_in_lmf_so_the_thicker_one_dominates():
     # Thin aluminium tanks all melt to a remnant of grams: their exact LMF differ by ~1e-6,
     # below the model's 1e-3 convergence; ranked on that grid the thicker, safer one dominates.
-    from services.quality import dominates
-    from services.tank_problem import Design, Scenario, evaluate_design
+    from services.optimisation.quality import dominates
+    from services.optimisation.problem import Design, Scenario, evaluate_design
 
     scenario = Scenario()
     thin, thick = (evaluate_design(scenario, None, Design("Al-6061-T6", 3, t, "sphere"))

@@ -12,7 +12,7 @@ from sqlalchemy import create_engine, event, text
 from sqlalchemy.engine import Engine
 from sqlalchemy.orm import Session
 
-from services.settings import get_settings
+from services.platform.settings import get_settings
 
 
 def _dumps(value) -> str:

@@ -1,10 +1,10 @@
-"""Alembic environment: the URL comes from the caller (services.migrate) or from Settings."""
+"""Alembic environment: the URL comes from the caller (services.platform.migrate) or from Settings."""
 
 from alembic import context
 
-from services.db import make_engine
-from services.orm import Base
-from services.settings import get_settings
+from services.platform.db import make_engine
+from services.platform.orm import Base
+from services.platform.settings import get_settings
 
 config = context.config
 url = config.get_main_option("sqlalchemy.url") or get_settings().sqlalchemy_url

@@ -41,13 +41,17 @@ from sqlalchemy import (Connection, String, and_, bindparam, case, func, insert,
 from sqlalchemy.dialects import postgresql, sqlite
 from sqlalchemy.orm import Session
 
-from services import jobs, optimiser, quality
-from services import tank_problem as problem
-from services.db import session_scope
-from services.materials import materials as material_database
-from services.orm import (FINAL_STATUSES, DesignEvaluation, Document, EvaluationTask, Job,
+from services.platform import jobs
+
+from services.optimisation import optimiser
+
+from services.optimisation import quality
+from services.optimisation import problem
+from services.platform.db import session_scope
+from services.platform.materials import materials as material_database
+from services.platform.orm import (FINAL_STATUSES, DesignEvaluation, Document, EvaluationTask, Job,
                           JSONType, OptimisationGeneration, UTCDateTime, utcnow)
-from services.settings import get_settings
+from services.platform.settings import get_settings
 
 log = logging.getLogger(__name__)
 
@@ -523,7 +527,7 @@ def hypervolume_of(fitness: Iterable[list[float]]) -> float:
 
 def _finish(session: Session, p: JobProblem, job_id: str, generation: int,
             progress: dict) -> None:
-    from services.front_plot import front_figure, trend_figure
+    from services.optimisation.plots import front_figure, trend_figure
 
     if p.kind == KIND_DESIGN_SWEEP:
         record = session.get(OptimisationGeneration, (job_id, 0))

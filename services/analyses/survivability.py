@@ -41,7 +41,7 @@ from models.survivability.penetration import (
     component_penetration,
     structure_penetration,
 )
-from services.errors import InputError, register_union_tags
+from services.platform.errors import InputError, register_union_tags
 
 K2_POLYGON = 1.2  # MODELS.md 6.3
 

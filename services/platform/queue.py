@@ -9,7 +9,7 @@ from __future__ import annotations
 from celery import Celery
 from kombu import Connection, Exchange, Queue
 
-from services.settings import QUEUES, Settings, get_settings
+from services.platform.settings import QUEUES, Settings, get_settings
 
 #: Task names, by queue: the routing key of every task is its queue's name.
 TASKS = {

@@ -33,7 +33,7 @@ from models.demise.geometry import SHAPE_CODES, extents
 from models.demise.objects import Component, InitialState, Options, Panel, Spacecraft, wall_panels
 from models.demise.simulation import SimulationResult, simulate
 from models.materials import Material
-from services.errors import InputError
+from services.platform.errors import InputError
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]

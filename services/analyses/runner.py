@@ -16,10 +16,10 @@ from kombu.exceptions import OperationalError as BrokerUnavailable
 from sqlalchemy.exc import OperationalError
 
 from models.materials import Material
-from services import jobs
-from services.db import session_scope
-from services.materials import materials as material_database
-from services.settings import get_settings
+from services.platform import jobs
+from services.platform.db import session_scope
+from services.platform.materials import materials as material_database
+from services.platform.settings import get_settings
 
 log = logging.getLogger(__name__)
 
@@ -77,7 +77,7 @@ def guarded(job_id: str, work: Callable[[], None]) -> None:
 
 
 def compute_mission_sweep(job_input: dict, _materials, report: Callable[[dict], None]) -> Outcome:
-    from services.mission import MissionSweepRequest, run_mission_sweep
+    from services.analyses.mission import MissionSweepRequest, run_mission_sweep
 
     request = MissionSweepRequest.model_validate(job_input)
     result = run_mission_sweep(request, on_progress=lambda d, t: report({"done": d, "total": t}))
@@ -87,8 +87,8 @@ def compute_mission_sweep(job_input: dict, _materials, report: Callable[[dict], 
 def analyse_reentry(config, materials: Mapping[str, Material], plot: bool = True) -> Outcome:
     """The demise model on a checked configuration; with ``plot`` the trajectories are sampled
     for the plot, and kept in the result only when the configuration asked for them."""
-    from services.reentry import run_reentry
-    from services.reentry_plot import trajectory_png
+    from services.analyses.reentry import run_reentry
+    from services.analyses.reentry_plot import trajectory_png
 
     if not plot:
         return Outcome(run_reentry(config, materials))
@@ -103,8 +103,8 @@ def analyse_survivability(request, materials: Mapping[str, Material],
                           plot: bool = True) -> Outcome:
     """The survivability model on a checked request; with ``plot`` the flux elements are kept
     for the plot, and in the result only when the request asked for them."""
-    from services.survivability import run_survivability
-    from services.survivability_plot import flux_png
+    from services.analyses.survivability import run_survivability
+    from services.analyses.survivability_plot import flux_png
 
     if not plot:
         return Outcome(run_survivability(request, materials))
@@ -118,7 +118,7 @@ def analyse_survivability(request, materials: Mapping[str, Material],
 
 def compute_reentry(job_input: dict, materials: Mapping[str, Material],
                     _report: Callable[[dict], None]) -> Outcome:
-    from services.reentry import ReentryConfig, check_reentry_config
+    from services.analyses.reentry import ReentryConfig, check_reentry_config
 
     config = ReentryConfig.model_validate(job_input)
     check_reentry_config(config, materials)
@@ -127,7 +127,7 @@ def compute_reentry(job_input: dict, materials: Mapping[str, Material],
 
 def compute_survivability(job_input: dict, materials: Mapping[str, Material],
                           _report: Callable[[dict], None]) -> Outcome:
-    from services.survivability import SurvivabilityRequest, check_survivability_request
+    from services.analyses.survivability import SurvivabilityRequest, check_survivability_request
 
     request = SurvivabilityRequest.model_validate(job_input)
     check_survivability_request(request, materials)

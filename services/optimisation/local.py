@@ -8,9 +8,9 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Mapping
 
 from models.materials import Material
-from services import optimiser
-from services import tank_problem as problem
-from services.optimisation import front_of, hypervolume_of, optimiser_settings
+from services.optimisation import optimiser
+from services.optimisation import problem
+from services.optimisation.orchestrator import front_of, hypervolume_of, optimiser_settings
 
 _worker_state: dict = {}
 

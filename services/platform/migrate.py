@@ -7,7 +7,7 @@ from pathlib import Path
 from alembic import command
 from alembic.config import Config
 
-from services.settings import get_settings
+from services.platform.settings import get_settings
 
 MIGRATIONS = Path(__file__).with_name("migrations")
 

@@ -138,10 +138,10 @@ from models.survivability.geometry import box_structure
 from models.survivability.penetration import ALPHA_MAX_DEG, D_P_MAX_M
 from models.survivability.penetration import Scenario as SurvScenario
 from models.survivability.penetration import component_penetration
-from services.errors import InputError
-from services.mission import MAX_ALTITUDE_KM, MIN_ALTITUDE_KM, MissionConstants
-from services.reentry import InitialStateIn
-from services.survivability import (
+from services.platform.errors import InputError
+from services.analyses.mission import MAX_ALTITUDE_KM, MIN_ALTITUDE_KM, MissionConstants
+from services.analyses.reentry import InitialStateIn
+from services.analyses.survivability import (
     EnvironmentSpec,
     OrbitSpec,
     StructureSpec,

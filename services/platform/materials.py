@@ -9,8 +9,8 @@ from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from models.materials import Material, load_material_file, material_table
-from services.orm import UserMaterial
-from services.settings import Settings
+from services.platform.orm import UserMaterial
+from services.platform.settings import Settings
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 

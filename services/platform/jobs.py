@@ -12,7 +12,7 @@ from typing import Any
 from sqlalchemy import Boolean, Connection, DateTime, bindparam, select, text, update
 from sqlalchemy.orm import Session
 
-from services.orm import FINAL_STATUSES, Job, JobArtifact, JSONType, new_id, utcnow
+from services.platform.orm import FINAL_STATUSES, Job, JobArtifact, JSONType, new_id, utcnow
 
 
 # The gateway's hot path: one textual INSERT (a third of the CPU of an ORM flush), run in
