@@ -32,7 +32,7 @@ bench: $(STAMP)  ## benchmarks: bench-report.json and a table (PostgreSQL and Re
 	$(BIN)/python -m benchmarks.run --out bench-report.json
 
 openapi: $(STAMP)  ## regenerate openapi/openapi.json from the app
-	$(BIN)/demisurv openapi --out openapi/openapi.json
+	$(BIN)/python -m api.openapi --out openapi/openapi.json
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -22,7 +22,7 @@ SettingsDep = Annotated[Settings, Depends(get_settings_dep)]
 
 
 def get_db(settings: SettingsDep) -> Iterator[Session]:
-    with session_scope(settings.sqlalchemy_url) as session:
+    with session_scope(settings) as session:
         yield session
 
 

@@ -1,4 +1,9 @@
-"""HTTP behaviour shared by every job resource: 202 + Location, Prefer: wait=N, GET by id."""
+"""HTTP behaviour shared by every job resource: 202 + Location, Prefer: wait=N, GET by id,
+its files and its Pareto front.
+
+The handlers that may wait (a POST, a GET with ``Prefer: wait``) are ``async`` and take their
+database trips to the thread pool; the others are plain functions of a request's session
+(``SessionDep``), which FastAPI runs in the thread pool itself."""
 
 from __future__ import annotations
 
@@ -9,14 +14,17 @@ from typing import Annotated, Any
 
 from celery import Celery
 from fastapi import Header, HTTPException, Response
+from fastapi.responses import JSONResponse
 from pydantic import BaseModel
+from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from services.platform import jobs
 from services.platform.db import get_autocommit_engine, session_scope
 from services.platform.materials import materials
 from services.platform.orm import FINAL_STATUSES
-from services.platform.queue import send
+from services.optimisation.results import front_csv
+from services.platform.queue import queue_of, send
 from services.platform.settings import Settings
 
 PreferHeader = Annotated[str | None, Header(description="RFC 7240, e.g. wait=30")]
@@ -65,12 +73,13 @@ async def submit(settings: Settings, celery: Celery, kind: str, task: str,
 
 def _submit(settings: Settings, celery: Celery, kind: str, task: str, job_input: dict,
             task_args: tuple = ()) -> Any:
-    with get_autocommit_engine(settings.sqlalchemy_url).connect() as connection:
+    queue_of(task)  # an unknown task name is a bug (500), not the broker being away (503)
+    with get_autocommit_engine(settings).connect() as connection:
         job = jobs.create_job(connection, kind, job_input)
     try:
         send(celery, task, job.id, *task_args)
     except Exception as exc:  # kombu raises several types for an unreachable broker
-        with session_scope(settings.sqlalchemy_url) as session:
+        with session_scope(settings) as session:
             jobs.fail_job(session, job.id, "BrokerUnavailable", f"could not enqueue: {exc}")
         raise HTTPException(503, f"the job queue is unavailable; job {job.id} was not started") \
             from exc
@@ -83,7 +92,7 @@ async def wait_for(settings: Settings, job_id: str, seconds: float) -> None:
     pause = 0.02
 
     def status() -> str | None:
-        with session_scope(settings.sqlalchemy_url) as session:
+        with session_scope(settings) as session:
             job = jobs.get_job(session, job_id)
             return job.status if job else None
 
@@ -109,7 +118,7 @@ async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], 
         job = None
 
     def read():
-        with session_scope(settings.sqlalchemy_url) as session:
+        with session_scope(settings) as session:
             return jobs.get_job(session, job_id, kind)
 
     if job is None:
@@ -118,8 +127,15 @@ async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], 
         raise HTTPException(404, f"no {_name(kind)} with id {job_id}")
     final = job.status in FINAL_STATUSES
     # A POST answers 202 until the job is final; a GET of an existing job is always 200.
+    return job_response(job, path, 202 if created and not final else 200, headers)
+
+
+def job_response(job, path: str, status_code: int = 200,
+                 headers: dict[str, str] | None = None) -> Response:
+    """The job resource as JSON, serialised once (the routes declare ``response_model``;
+    FastAPI does not validate a returned Response a second time)."""
     return Response(resource(job, path).model_dump_json(), media_type="application/json",
-                    status_code=202 if created and not final else 200, headers=headers)
+                    status_code=status_code, headers={"Location": path} | (headers or {}))
 
 
 async def check_against_materials(settings: Settings, check, body) -> None:
@@ -127,25 +143,24 @@ async def check_against_materials(settings: Settings, check, body) -> None:
     with the material table of this deployment (built-in, file and database)."""
 
     def run():
-        with session_scope(settings.sqlalchemy_url) as session:
+        with session_scope(settings) as session:
             check(body, materials(session, settings))
 
     await run_in_threadpool(run)
 
 
-async def artifact(settings: Settings, job_id: str, kind: str | tuple[str, ...],
-                   name: str) -> Response:
-    """A file the job produced: 404 for an unknown job, 409 while it is not completed."""
-
-    def read():
-        with session_scope(settings.sqlalchemy_url) as session:
-            job = jobs.get_job(session, job_id, kind)
-            found = jobs.get_artifact(session, job_id, name) if job else None
-            return job, found
-
-    job, found = await run_in_threadpool(read)
+def existing_job(session: Session, job_id: str, kind: str | tuple[str, ...]):
+    """The job of that kind, or 404."""
+    job = jobs.get_job(session, job_id, kind)
     if job is None:
         raise HTTPException(404, f"no {_name(kind)} with id {job_id}")
+    return job
+
+
+def artifact(session: Session, job_id: str, kind: str | tuple[str, ...], name: str) -> Response:
+    """A file the job produced: 404 for an unknown job, 409 while it is not completed."""
+    job = existing_job(session, job_id, kind)
+    found = jobs.get_artifact(session, job_id, name)
     if found is None:
         raise HTTPException(409, f"the {job.kind} is {job.status}; {name} exists once it has "
                                  "completed")
@@ -153,19 +168,17 @@ async def artifact(settings: Settings, job_id: str, kind: str | tuple[str, ...],
                     headers={"Cache-Control": "public, max-age=31536000, immutable"})
 
 
+def front(session: Session, job_id: str, kind: str, accept: str | None) -> Response:
+    """A completed optimisation's or design-space sweep's front: JSON, or CSV when asked."""
+    job = existing_job(session, job_id, kind)
+    if job.status != "completed":
+        raise HTTPException(409, f"the {job.kind} is {job.status}; its front exists once it "
+                                 "has completed")
+    designs = job.result["front"]
+    if accept and "text/csv" in accept:
+        return Response(front_csv(designs), media_type="text/csv")
+    return JSONResponse({"front": designs, "hypervolume": job.result["hypervolume"]})
+
+
 def _name(kind: str | tuple[str, ...]) -> str:
     return kind if isinstance(kind, str) else " or ".join(kind)
-
-
-async def read_job(settings: Settings, job_id: str, kind: str | tuple[str, ...], read):
-    """``read(session, job)`` for an existing job of that kind (404 otherwise)."""
-
-    def run():
-        with session_scope(settings.sqlalchemy_url) as session:
-            job = jobs.get_job(session, job_id, kind)
-            return (job, read(session, job)) if job else (None, None)
-
-    job, value = await run_in_threadpool(run)
-    if job is None:
-        raise HTTPException(404, f"no {_name(kind)} with id {job_id}")
-    return job, value

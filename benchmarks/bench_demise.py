@@ -28,15 +28,15 @@ print(first, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
 
 def one_design():
     from models.demise.objects import InitialState, Options
-    from models.demise.simulation import _Context, _fly_cached, simulate_parent
+    from models.demise.simulation import FlightContext, fly_fragment_cached, simulate_parent
     from models.demise.tanks import scenario_spacecraft, tank_component
     from models.materials import material_table
     options = Options()
-    ctx = _Context(options, None)
+    ctx = FlightContext(options, None)
     craft = scenario_spacecraft(2000.0)
-    phase = simulate_parent(craft, InitialState(), options, _ctx=ctx)
+    phase = simulate_parent(craft, InitialState(), options, context=ctx)
     tank = tank_component(material_table()["Ti-6Al-4V"], "sphere", 0.3, 2e-3, 2)
-    return _fly_cached(tank, phase.breakup_time_s, phase.breakup_state, 300.0, False, 2, [],
+    return fly_fragment_cached(tank, phase.breakup_time_s, phase.breakup_state, 300.0, False, 2, [],
                        ctx, [])
 
 
@@ -81,7 +81,7 @@ def run() -> list[dict]:
         times.append(time.perf_counter() - t0)
     rows.append({"name": "demise: tank design with cached parent phase, median", "value":
                  1e3 * statistics.median(times), "unit": "ms", "better": "lower",
-                 "notes": "models.demise.tank_design_demise, the optimiser's entry"})
+                 "notes": "models.demise.tanks.tank_design_demise, the optimiser's entry"})
     rows.append({"name": "demise: peak RSS of the warm-up process", "value": rss_warm,
                  "unit": "MiB", "better": "lower",
                  "notes": f"ru_maxrss after one design; cold-cache process {rss_cold:.0f} MiB"})

@@ -32,10 +32,10 @@ from sqlalchemy import create_engine, text
 
 from benchmarks.stack import backing_services, gateway, workers
 from models.materials import material_table
-from services.optimisation import optimiser
-from services.optimisation import quality
-from services.optimisation import problem
-from services.optimisation.orchestrator import optimiser_settings
+from services.optimisation import optimiser, problem, quality
+from services.optimisation.design import decode, design_space, variable_bounds
+from services.optimisation.job_problem import optimiser_settings
+from services.optimisation.scenario import Scenario
 from services.optimisation.local import evaluate_in_worker, init_worker
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -111,8 +111,8 @@ def _stack_run() -> tuple[dict, float, float, float, list[float], list[float]]:
 
 
 def _reference_and_pymoo(pool) -> tuple[list, list | None]:
-    scenario = problem.Scenario.model_validate(SCENARIO)
-    grid = problem.design_space(scenario, SWEEP_THICKNESSES)
+    scenario = Scenario.model_validate(SCENARIO)
+    grid = design_space(scenario, SWEEP_THICKNESSES)
     rows = list(pool.map(evaluate_in_worker, [d.to_dict() for d in grid], chunksize=16))
     reference = [r["objectives"] for r in rows if r["constraint_violation"] == 0]
     reference = [reference[i] for i in quality.non_dominated(reference)]
@@ -123,14 +123,14 @@ def _reference_and_pymoo(pool) -> tuple[list, list | None]:
     cache: dict[str, list] = {}
 
     def evaluate_genes(genes_list):
-        designs = [problem.decode(scenario, g) for g in genes_list]
+        designs = [decode(scenario, g) for g in genes_list]
         todo = [d for d in {d.key(): d for d in designs}.values() if d.key() not in cache]
         for d, row in zip(todo, pool.map(evaluate_in_worker, [d.to_dict() for d in todo], chunksize=8)):
             cache[d.key()] = problem.fitness(row)
         return [cache[d.key()] for d in designs]
 
     settings = optimiser_settings(scenario)
-    bounds = optimiser.Bounds.from_gene_space(*problem.gene_space(scenario))
+    bounds = optimiser.Bounds(*variable_bounds(scenario))
     try:
         front = pymoo_nsga2_front(evaluate_genes, bounds, settings,
                                   optimiser.evaluation_budget(settings))

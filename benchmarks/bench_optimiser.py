@@ -1,4 +1,4 @@
-"""Optimiser step (services/optimiser.py): the orchestrator's CPU per generation, population 80.
+"""Optimiser step (services/optimisation/optimiser.py): the orchestrator's CPU per generation, population 80.
 
 The step (NSGA-II survivor selection over population + offspring, DCD tournament, SBX and
 polynomial mutation, RNG state in and out of JSON form) is one part of SERVICE.md 5's "queue

@@ -4,10 +4,29 @@ from __future__ import annotations
 
 import time
 
+from benchmarks.timing import median_seconds
 from models.materials import material_table
 from models.survivability.environment import builtin_environment
-from services.analyses.survivability import tank_design_pnp, tank_scenario
-from benchmarks.timing import median_seconds
+from models.survivability.geometry import Component, box_structure
+from models.survivability.penetration import Scenario, component_penetration
+from models.tanks import tank_positions
+
+
+def tank_scenario(side_m, wall_material, environment=None):
+    """The cube of MODELS.md 6.1 (3 mm wall) at 800 km, 98 deg, circle cf_ball method: the
+    survivability scenario the optimiser's context builds."""
+    environment = environment or builtin_environment(800, 98)
+    return Scenario(box_structure([side_m] * 3, wall_material, 0.003), environment,
+                    cf_ball_method="circle")
+
+
+def tank_design_pnp(scenario, n_tanks, shape, radius_m, thickness_m, material, years):
+    """The optimiser's survivability half (services.optimisation.problem) on a given layout."""
+    comps = [Component(str(k), f"tank {k}", shape, p, material, thickness_m, radius_m=radius_m,
+                       length_m=2 * radius_m if shape == "cylinder" else 0.0,
+                       axis=(0.0, 0.0, 1.0) if shape == "cylinder" else None)
+             for k, p in enumerate(tank_positions(n_tanks, radius_m))]
+    return component_penetration(scenario, comps, years, "poisson")
 
 
 def _median_ms(fn, repeat=40, warmup=3):

@@ -22,15 +22,11 @@ IMPLIED_BUDGET_MS = 60.0 * 2 / (80 * 61) * 1e3
 
 def run() -> list[dict]:
     from models.materials import material_table
-    from services.optimisation.problem import (
-        Scenario,
-        build_context,
-        combine,
-        design_space,
-        evaluate_demise,
-        evaluate_survivability,
-        problem_context,
-    )
+    from services.optimisation.design import design_space
+    from services.optimisation.problem import (build_context, combine, design_layout,
+                                               evaluate_demise, evaluate_survivability,
+                                               problem_context)
+    from services.optimisation.scenario import Scenario
     scenario = Scenario.model_validate_json(REFERENCE.read_text())
     materials = material_table()
     designs = design_space(scenario, 10)
@@ -45,18 +41,18 @@ def run() -> list[dict]:
     ctx.survivability_scenario  # noqa: B018 - flux elements and panels, built lazily
     surv_build = time.perf_counter() - t0
     t0 = time.perf_counter()
-    evaluate_demise(ctx, designs[0])  # parent phase (cached per scenario) + numba cache load
+    evaluate_demise(ctx, designs[0], design_layout(ctx, designs[0]))  # parent phase + numba load
     warm = time.perf_counter() - t0
     ctx = problem_context(scenario, materials)
-    evaluate_demise(ctx, designs[0])
-    evaluate_survivability(ctx, designs[0])
+    evaluate_demise(ctx, designs[0], design_layout(ctx, designs[0]))
+    evaluate_survivability(ctx, designs[0], design_layout(ctx, designs[0]))
 
     full, dem, sur = [], [], []
     for d in designs:
         t0 = time.perf_counter()
-        a = evaluate_demise(ctx, d)
+        a = evaluate_demise(ctx, d, design_layout(ctx, d))  # each half sizes its design once
         t1 = time.perf_counter()
-        b = evaluate_survivability(ctx, d)
+        b = evaluate_survivability(ctx, d, design_layout(ctx, d))
         t2 = time.perf_counter()
         json.dumps(combine(ctx, d, a, b))
         t3 = time.perf_counter()

@@ -73,7 +73,7 @@ def _emit_analysis(outcome, plot_path: str | None) -> None:
 
 def cmd_reentry(args: argparse.Namespace) -> int:
     from services.analyses.runner import analyse_reentry
-    from services.analyses.reentry import ReentryConfig, check_reentry_config, parse_reentry_csv
+    from services.analyses.reentry_schema import ReentryConfig, check_reentry_config, parse_reentry_csv
 
     text = sys.stdin.read() if args.file in (None, "-") else open(args.file).read()
     if (args.file or "").lower().endswith(".csv") or not text.lstrip().startswith("{"):
@@ -93,7 +93,7 @@ def cmd_reentry(args: argparse.Namespace) -> int:
 
 def cmd_survivability(args: argparse.Namespace) -> int:
     from services.analyses.runner import analyse_survivability
-    from services.analyses.survivability import SurvivabilityRequest, check_survivability_request
+    from services.analyses.survivability_schema import SurvivabilityRequest, check_survivability_request
 
     request = validate(SurvivabilityRequest, read_json(args.file))
     table = _materials()
@@ -105,7 +105,8 @@ def cmd_survivability(args: argparse.Namespace) -> int:
 def cmd_ble(args: argparse.Namespace) -> int:
     from pydantic import TypeAdapter
 
-    from services.analyses.survivability import BleRequest, critical_diameter
+    from services.analyses.survivability import critical_diameter
+    from services.analyses.survivability_schema import BleRequest
 
     adapter = TypeAdapter(BleRequest)
     try:
@@ -117,7 +118,7 @@ def cmd_ble(args: argparse.Namespace) -> int:
 
 
 def _scenario(path: str):
-    from services.optimisation.problem import Scenario, check_scenario
+    from services.optimisation.scenario import Scenario, check_scenario
 
     scenario = validate(Scenario, read_json(path))
     table = _materials()
@@ -126,7 +127,8 @@ def _scenario(path: str):
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from services.optimisation.problem import DesignIn, check_design, evaluate_design, parse_design
+    from services.optimisation.design import DesignIn, check_design, parse_design
+    from services.optimisation.problem import evaluate_design
 
     scenario, table = _scenario(args.scenario)
     try:
@@ -156,7 +158,7 @@ def _write_front(out_dir: str, front: list[dict], evaluated: list[dict] | None,
                  png: bytes | None = None) -> None:
     import pathlib
 
-    from services.optimisation.orchestrator import front_csv
+    from services.optimisation.results import front_csv
 
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -216,15 +218,17 @@ def cmd_migrate(_args: argparse.Namespace) -> int:
     from services.platform.migrate import upgrade
     from services.platform.settings import get_settings
 
-    upgrade()
-    print(f"database at head: {get_settings().sqlalchemy_url}", file=sys.stderr)
+    url = get_settings().sqlalchemy_url
+    upgrade(url)
+    print(f"database at head: {url}", file=sys.stderr)
     return 0
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     from services.embedded import run_embedded
+    from services.platform.settings import get_settings
 
-    return run_embedded(host=args.host, port=args.port)
+    return run_embedded(get_settings(), host=args.host, port=args.port)
 
 
 def cmd_api(args: argparse.Namespace) -> int:
@@ -248,18 +252,6 @@ def cmd_worker(args: argparse.Namespace) -> int:
     argv = [sys.executable, "-m", "celery", *worker_argv(queues, args.concurrency, args.log_level,
                                                           f"{args.name}@%h", args.beat)]
     os.execv(sys.executable, argv)  # the worker replaces this process (signals reach it)
-    return 0
-
-
-def cmd_openapi(args: argparse.Namespace) -> int:
-    from api.main import create_app
-
-    text = json.dumps(create_app().openapi(), indent=2, sort_keys=True) + "\n"
-    if args.out:
-        with open(args.out, "w") as handle:
-            handle.write(text)
-    else:
-        sys.stdout.write(text)
     return 0
 
 
@@ -314,7 +306,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--beat", action="store_true",
                    help="also run the periodic reconciler (one orchestrator worker per stack)")
     p.add_argument("--log-level", default="INFO")
-    add("openapi", cmd_openapi, "print (or write) the OpenAPI document").add_argument("--out")
     return parser
 
 

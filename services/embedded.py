@@ -15,7 +15,7 @@ import urllib.request
 
 from services.platform.migrate import upgrade
 from services.platform.queue import worker_argv
-from services.platform.settings import QUEUES, get_settings
+from services.platform.settings import QUEUES, Settings
 
 STOP_TIMEOUT_S = 15.0
 
@@ -47,11 +47,10 @@ def _stop(processes: list[subprocess.Popen]) -> None:
             p.wait()
 
 
-def run_embedded(host: str | None = None, port: int | None = None) -> int:
-    settings = get_settings()
+def run_embedded(settings: Settings, host: str | None = None, port: int | None = None) -> int:
     host = host or settings.api_host
     port = port or settings.api_port
-    upgrade()
+    upgrade(settings.sqlalchemy_url)
     env = os.environ.copy()
     python = sys.executable
     # Each child in its own session: the shutdown order is ours, not the terminal's.

@@ -1,6 +1,12 @@
-"""The Celery application the workers run: ``celery -A workers.celery_app worker -Q <queues>``."""
+"""The Celery application the workers run: ``celery -A workers.celery_app worker -Q <queues>``.
+
+The workers' composition root: the one place their settings are read (from the environment);
+the tasks pass them down to services.
+"""
 
 from services.platform.queue import make_celery
+from services.platform.settings import get_settings
 
-app = make_celery()
+settings = get_settings()
+app = make_celery(settings)
 app.conf.imports = ("workers.tasks",)

@@ -20,7 +20,7 @@ def healthz() -> dict:
             responses={503: {"description": "a dependency is down"}})
 async def readyz(settings: SettingsDep):
     checks = {}
-    for name, check in (("database", lambda: ping_database(settings.sqlalchemy_url)),
+    for name, check in (("database", lambda: ping_database(settings)),
                         ("broker", lambda: ping_broker(settings))):
         try:
             await run_in_threadpool(check)

@@ -2,15 +2,15 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from api.deps import CeleryDep, SettingsDep
+from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
                            requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
+from services.platform.queue import REENTRY_ANALYSIS
 from services.analyses.runner import KIND_REENTRY
-from services.analyses.reentry import ReentryConfig, check_reentry_config
+from services.analyses.reentry_schema import ReentryConfig, check_reentry_config
 
 router = APIRouter(prefix="/v1/reentry-analyses", tags=["demise"])
-TASK = "demisurv.demise.reentry_analysis"
 
 
 @router.post("", status_code=202, response_model=JobResource,
@@ -19,7 +19,7 @@ TASK = "demisurv.demise.reentry_analysis"
 async def post_reentry(body: ReentryConfig, settings: SettingsDep, celery: CeleryDep,
                        prefer: PreferHeader = None) -> Response:
     await check_against_materials(settings, check_reentry_config, body)
-    job = await submit(settings, celery, KIND_REENTRY, TASK, body.model_dump(mode="json"))
+    job = await submit(settings, celery, KIND_REENTRY, REENTRY_ANALYSIS, body.model_dump(mode="json"))
     return await respond(settings, job.id, KIND_REENTRY, f"{router.prefix}/{job.id}",
                          requested_wait(prefer, settings), created=True, job=job)
 
@@ -36,5 +36,5 @@ async def get_reentry(job_id: str, settings: SettingsDep, prefer: PreferHeader =
             summary="Altitude, speed, temperature and mass against time, events marked",
             responses={200: {"content": {"image/png": {}}}, 404: {"description": "unknown id"},
                        409: {"description": "not completed"}})
-async def get_trajectory_png(job_id: str, settings: SettingsDep) -> Response:
-    return await artifact(settings, job_id, KIND_REENTRY, "trajectory.png")
+def get_trajectory_png(job_id: str, session: SessionDep) -> Response:
+    return artifact(session, job_id, KIND_REENTRY, "trajectory.png")

@@ -2,15 +2,15 @@ from __future__ import annotations
 
 from fastapi import APIRouter, Response
 
-from api.deps import CeleryDep, SettingsDep
+from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
                            requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
+from services.platform.queue import SURVIVABILITY_ANALYSIS
 from services.analyses.runner import KIND_SURVIVABILITY
-from services.analyses.survivability import SurvivabilityRequest, check_survivability_request
+from services.analyses.survivability_schema import SurvivabilityRequest, check_survivability_request
 
 router = APIRouter(prefix="/v1/survivability-analyses", tags=["survivability"])
-TASK = "demisurv.survivability.survivability_analysis"
 
 
 @router.post("", status_code=202, response_model=JobResource,
@@ -19,7 +19,7 @@ TASK = "demisurv.survivability.survivability_analysis"
 async def post_survivability(body: SurvivabilityRequest, settings: SettingsDep,
                              celery: CeleryDep, prefer: PreferHeader = None) -> Response:
     await check_against_materials(settings, check_survivability_request, body)
-    job = await submit(settings, celery, KIND_SURVIVABILITY, TASK, body.model_dump(mode="json"))
+    job = await submit(settings, celery, KIND_SURVIVABILITY, SURVIVABILITY_ANALYSIS, body.model_dump(mode="json"))
     return await respond(settings, job.id, KIND_SURVIVABILITY, f"{router.prefix}/{job.id}",
                          requested_wait(prefer, settings), created=True, job=job)
 
@@ -37,5 +37,5 @@ async def get_survivability(job_id: str, settings: SettingsDep,
             summary="Vector flux elements (azimuth-elevation, colour = flux) and per-face risk",
             responses={200: {"content": {"image/png": {}}}, 404: {"description": "unknown id"},
                        409: {"description": "not completed"}})
-async def get_flux_png(job_id: str, settings: SettingsDep) -> Response:
-    return await artifact(settings, job_id, KIND_SURVIVABILITY, "flux.png")
+def get_flux_png(job_id: str, session: SessionDep) -> Response:
+    return artifact(session, job_id, KIND_SURVIVABILITY, "flux.png")

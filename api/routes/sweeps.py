@@ -5,16 +5,16 @@ from typing import Annotated, Literal, Union
 from fastapi import APIRouter, Header, HTTPException, Response
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
-from api.deps import CeleryDep, SettingsDep
-from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
+from api.deps import CeleryDep, SessionDep, SettingsDep
+from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials, front,
                            requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
-from api.routes.optimisations import front_response
-from services.analyses.runner import KIND_MISSION_SWEEP
-from services.platform.errors import register_union_tags
 from services.analyses.mission import MissionSweepRequest
-from services.optimisation.orchestrator import KIND_DESIGN_SWEEP, STEP_TASK, job_input
-from services.optimisation.problem import Scenario, check_scenario
+from services.analyses.runner import KIND_MISSION_SWEEP
+from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
+from services.optimisation.scenario import Scenario, check_scenario
+from services.platform.errors import register_union_tags
+from services.platform.queue import MISSION_SWEEP, OPTIMISATION_STEP
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
 register_union_tags("sweep:mission_sizing", "sweep:design_space")
@@ -58,12 +58,12 @@ async def post_sweep(body: SweepRequest, settings: SettingsDep, celery: CeleryDe
                                  f"{settings.max_sweep_points} (setting DEMISURV_MAX_SWEEP_POINTS)")
     if isinstance(body, DesignSpaceSweepRequest):
         await check_against_materials(settings, check_scenario, body.scenario)
-        job = await submit(settings, celery, KIND_DESIGN_SWEEP, STEP_TASK,
+        job = await submit(settings, celery, KIND_DESIGN_SWEEP, OPTIMISATION_STEP,
                            job_input(body.scenario.model_dump(mode="json"),
                                      body.thickness_points), 0)
     else:
-        job = await submit(settings, celery, KIND_MISSION_SWEEP,
-                           "demisurv.orchestrator.mission_sweep", body.model_dump(mode="json"))
+        job = await submit(settings, celery, KIND_MISSION_SWEEP, MISSION_SWEEP,
+                           body.model_dump(mode="json"))
     return await respond(settings, job.id, job.kind, f"/v1/sweeps/{job.id}",
                          requested_wait(prefer, settings), created=True, job=job)
 
@@ -78,9 +78,9 @@ async def get_sweep(job_id: str, settings: SettingsDep, prefer: PreferHeader = N
 
 @router.get("/{job_id}/front", summary="Design-space sweep: the reference front (JSON or CSV)",
             responses={404: {"description": "unknown id"}, 409: {"description": "not done"}})
-async def get_sweep_front(job_id: str, settings: SettingsDep,
-                          accept: Annotated[str | None, Header()] = None) -> Response:
-    return await front_response(settings, job_id, KIND_DESIGN_SWEEP, accept)
+def get_sweep_front(job_id: str, session: SessionDep,
+                    accept: Annotated[str | None, Header()] = None) -> Response:
+    return front(session, job_id, KIND_DESIGN_SWEEP, accept)
 
 
 @router.get("/{job_id}/{plot}.png", response_class=Response,
@@ -88,6 +88,6 @@ async def get_sweep_front(job_id: str, settings: SettingsDep,
                     "thickness per material)",
             responses={200: {"content": {"image/png": {}}}, 404: {"description": "unknown"},
                        409: {"description": "not done"}})
-async def get_sweep_plot(job_id: str, plot: Literal["front", "trends"],
-                         settings: SettingsDep) -> Response:
-    return await artifact(settings, job_id, KIND_DESIGN_SWEEP, f"{plot}.png")
+def get_sweep_plot(job_id: str, plot: Literal["front", "trends"],
+                   session: SessionDep) -> Response:
+    return artifact(session, job_id, KIND_DESIGN_SWEEP, f"{plot}.png")

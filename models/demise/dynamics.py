@@ -7,7 +7,7 @@ longitude rad, planet-relative speed m/s, flight-path angle and heading rad) fol
 * the *parent* (``p[P_KIND] == PARENT``): the wall temperature of each external panel (K).
 
 ``p`` (object parameters) and ``env`` (planet and switches) are float arrays laid out by the
-index constants of this module; models.demise.objects builds them.
+index constants of this module; models.demise.packing builds them.
 
 Singularities (MODELS.md 3.4): the heading equation divides by V cos(gamma) and the longitude
 rate by cos(phi). Once |cos gamma| < ``COS_GAMMA_FREEZE`` (the flight is within 0.06 deg of
@@ -24,7 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
-from models.atmosphere import atmosphere_at
+from models.demise.atmosphere import atmosphere_at
 from models.demise import coefficients as C
 from models.demise.aerodynamics import drag_area
 from models.demise.geometry import FLAT_PLATE, reference_length, wetted_area

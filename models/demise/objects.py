@@ -1,10 +1,11 @@
-"""Objects of a demise simulation (MODELS.md 3.1) and their packing for the kernels.
+"""Objects of a demise simulation (MODELS.md 3.1-3.2): plain descriptions, no kernels.
 
 A :class:`Component` is one primitive shape of the spacecraft tree (SI units; ``quantity``
 identical copies); :class:`Spacecraft` is the tree split the way the event sequence of
 MODELS.md 3.3 uses it: the parent (level 0), its external panels (level 1, each with the
 components attached to it), and the internal components (level 2, each with its
-sub-components, level 3, as ``children``).
+sub-components, level 3, as ``children``). :mod:`models.demise.packing` turns them into the
+kernels' parameter vectors.
 """
 
 from __future__ import annotations
@@ -14,10 +15,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from models.constants import J2, J3, J4, MU_EARTH, OMEGA_EARTH, R_EARTH
-from models.demise import coefficients as C
-from models.demise import dynamics as D
-from models.demise.geometry import (
+from models.constants import R_EARTH
+from models.materials import Material
+from models.shapes import (
     BOX,
     CYLINDER,
     FLAT_PLATE,
@@ -28,7 +28,6 @@ from models.demise.geometry import (
     hollow_sphere_mass,
     solid_volume,
 )
-from models.materials import Material
 
 
 @dataclass
@@ -59,7 +58,7 @@ class Component:
         return self.thickness_m is not None or self.shape == "flat_plate"
 
     def dims(self) -> tuple[float, float, float]:
-        """(a, b, c) of models.demise.geometry for this shape."""
+        """(a, b, c) of this shape, as tabulated in models.shapes."""
         code = self.shape_code
         if code == SPHERE:
             return (float(self.radius_m), 0.0, 0.0)
@@ -156,80 +155,6 @@ class Options:
     heating: bool = True
     record_trajectories: bool = False
     coefficients: tuple[tuple[str, float], ...] = ()
-
-
-def environment(options: Options) -> np.ndarray:
-    env = np.zeros(D.ENV_SIZE)
-    env[D.ENV_MU] = MU_EARTH
-    env[D.ENV_RE] = R_EARTH
-    if options.zonal_harmonics:
-        env[D.ENV_J2], env[D.ENV_J3], env[D.ENV_J4] = J2, J3, J4
-    env[D.ENV_OMEGA] = OMEGA_EARTH if options.earth_rotation else 0.0
-    env[D.ENV_DRAG] = 1.0 if options.drag else 0.0
-    env[D.ENV_HEAT] = 1.0 if options.heating else 0.0
-    return env
-
-
-#: absolute-tolerance scales per state component, multiplied by Options.absolute_tolerance:
-#: r 1 km, latitude/longitude 1 mrad (6 km), V 1 km/s, gamma/chi 1 rad, T 1000 K, m: m0.
-_ATOL_SCALES = (1e3, 1e-3, 1e-3, 1e3, 1.0, 1.0)
-
-
-def tolerance_vector(options: Options, n_extra: int, mass_scale_kg: float | None) -> np.ndarray:
-    scales = list(_ATOL_SCALES) + [1e3] * n_extra
-    if mass_scale_kg is not None:
-        scales[-1] = max(mass_scale_kg, 1e-9)
-    return options.absolute_tolerance * np.array(scales)
-
-
-def fragment_parameters(component: Component, own_mass_kg: float, carried_kg: float
-                        ) -> np.ndarray:
-    """Kernel parameters of a released fragment (dynamics.P_* layout)."""
-    p = np.zeros(D.P_PANEL0)
-    m = component.material
-    a, b, c = component.dims()
-    p[D.P_KIND] = D.FRAGMENT
-    p[D.P_SHAPE] = component.shape_code
-    p[D.P_A], p[D.P_B], p[D.P_C] = a, b, c
-    p[D.P_MASS] = own_mass_kg
-    p[D.P_PAYLOAD] = carried_kg
-    p[D.P_CP] = m.specific_heat_j_kg_k
-    p[D.P_HF] = m.heat_of_fusion_j_kg
-    p[D.P_TM] = m.melting_temperature_k
-    p[D.P_EPS] = m.emissivity
-    p[D.P_HOLLOW] = 1.0 if component.hollow else 0.0
-    p[D.P_ALT_A] = 0.0
-    p[D.P_ALT_B] = -1e31
-    return p
-
-
-def parent_parameters(craft: Spacecraft, options: Options, coef: np.ndarray) -> np.ndarray:
-    """Kernel parameters of the parent phase (dynamics.P_* layout, one thermal node per panel
-    group: a panel and its identical copies share one temperature)."""
-    n = len(craft.panels)
-    p = np.zeros(D.P_PANEL0 + D.PANEL_STRIDE * n)
-    a, b, c = craft.parent.dims()
-    p[D.P_KIND] = D.PARENT
-    p[D.P_SHAPE] = craft.parent.shape_code
-    p[D.P_A], p[D.P_B], p[D.P_C] = a, b, c
-    p[D.P_MASS] = craft.total_mass_kg
-    p[D.P_EXTRA_DRAG] = coef[C.CD_PLATE_FM] * craft.solar_array_area_m2
-    p[D.P_ALT_A] = options.breakup_altitude_m
-    sep = options.solar_array_separation_altitude_m
-    p[D.P_ALT_B] = sep if (craft.solar_array_area_m2 > 0 and sep > options.breakup_altitude_m
-                           ) else -1e31
-    p[D.P_NPANEL] = n
-    for i, panel in enumerate(craft.panels):
-        comp = panel.component
-        k = D.P_PANEL0 + D.PANEL_STRIDE * i
-        pa, pb, _ = comp.dims()
-        p[k + D.PANEL_AREA] = pa * pb  # the outer face is heated
-        p[k + D.PANEL_MASS] = comp.own_mass()
-        p[k + D.PANEL_CP] = comp.material.specific_heat_j_kg_k
-        p[k + D.PANEL_EPS] = comp.material.emissivity
-        p[k + D.PANEL_TM] = comp.material.melting_temperature_k
-        p[k + D.PANEL_ATTACHED] = 1.0
-    return p
 
 
 def wall_panels(parent: Component, thickness_m: float) -> list[Panel]:

@@ -30,11 +30,8 @@ from models.demise import coefficients as C
 from models.demise import dynamics as D
 from models.demise.casualty import casualty_area, liquid_mass_fraction, mean_cross_section
 from models.demise.integrator import STATUS_END, STATUS_EVENT, integrate
-from models.demise.objects import (
-    Component,
-    InitialState,
-    Options,
-    Spacecraft,
+from models.demise.objects import Component, InitialState, Options, Spacecraft
+from models.demise.packing import (
     environment,
     fragment_parameters,
     parent_parameters,
@@ -116,25 +113,30 @@ class SimulationResult:
     total_casualty_area_m2: float
 
 
-class _Context:
+class FlightContext:
+    """What every trajectory of one simulation shares: the options, the coefficient array,
+    the environment vector, the atmosphere table, and the fragments already flown
+    (``fragment_cache``: identical releases fly once, see :func:`fly_fragment_cached`)."""
+
     def __init__(self, options: Options, coef: np.ndarray | None):
         self.options = options
         self.coef = C.coefficient_array(dict(options.coefficients)) if coef is None else coef
         self.env = D_env = environment(options)
         self.table = atmosphere_table()
         self.r_e = D_env[D.ENV_RE]
+        self.fragment_cache: dict = {}
 
 
-def _run(ctx: _Context, t, y, p, atol):
+def _run(ctx: FlightContext, t, y, p, atol):
     o = ctx.options
     return integrate(t, y, p, ctx.env, ctx.table, ctx.coef, o.relative_tolerance, atol,
                      o.max_step_s, o.max_time_s, o.record_trajectories, o.max_steps)
 
 
 def simulate_parent(craft: Spacecraft, initial: InitialState, options: Options,
-                    coef: np.ndarray | None = None, _ctx: _Context | None = None) -> ParentPhase:
+                    coef: np.ndarray | None = None, context: FlightContext | None = None) -> ParentPhase:
     """Steps 1-4 of the event sequence: the parent from the initial state to break-up."""
-    ctx = _ctx or _Context(options, coef)
+    ctx = context or FlightContext(options, coef)
     n = len(craft.panels)
     t_init = ctx.coef[C.T_INITIAL]
     y = np.concatenate([initial.vector(), np.full(n, t_init)])
@@ -198,7 +200,7 @@ def _signature(comp: Component, children: list[Component]) -> tuple:
 
 
 def fly_fragment(comp: Component, t0: float, y6: np.ndarray, temperature_k: float,
-                 melting: bool, quantity: int, children: list[Component], ctx: _Context,
+                 melting: bool, quantity: int, children: list[Component], ctx: FlightContext,
                  events: list[Event]) -> list[ObjectResult]:
     """Step 5 for one released object (and, after its demise, its children)."""
     o = ctx.options
@@ -258,7 +260,7 @@ def fly_fragment(comp: Component, t0: float, y6: np.ndarray, temperature_k: floa
                                landing_longitude_rad=None, **common)
             out.append(res)
             for ch in children:
-                out.extend(_fly_cached(ch, t, y[:6].copy(), ctx.coef[C.T_INITIAL], False,
+                out.extend(fly_fragment_cached(ch, t, y[:6].copy(), ctx.coef[C.T_INITIAL], False,
                                        quantity * ch.quantity, list(ch.children), ctx, events))
             break
         energy = 0.5 * (m + carried) * v * v
@@ -283,9 +285,13 @@ def fly_fragment(comp: Component, t0: float, y6: np.ndarray, temperature_k: floa
     return out
 
 
-def _fly_cached(comp, t0, y6, temperature_k, melting, quantity, children, ctx, events):
+def fly_fragment_cached(comp, t0, y6, temperature_k, melting, quantity, children,
+                        ctx: FlightContext, events):
+    """:func:`fly_fragment`, or the results of an identical release flown before in this
+    context (same object, children, time, state, temperature and melting flag), rescaled to
+    this release's id and quantity."""
     key = (_signature(comp, children), t0, tuple(np.round(y6, 9)), temperature_k, melting)
-    cache = ctx.__dict__.setdefault("cache", {})
+    cache = ctx.fragment_cache
     if key in cache:
         first, template = cache[key]
         if first.id == comp.id and first.quantity == quantity:
@@ -303,12 +309,12 @@ def simulate(craft: Spacecraft, initial: InitialState = InitialState(),
              options: Options = Options(), coef: np.ndarray | None = None,
              lmf_object_ids: set | None = None) -> SimulationResult:
     """The whole event sequence (module docstring) for one spacecraft."""
-    ctx = _Context(options, coef)
-    parent = simulate_parent(craft, initial, options, _ctx=ctx)
+    ctx = FlightContext(options, coef)
+    parent = simulate_parent(craft, initial, options, context=ctx)
     events = list(parent.events)
     objects: list[ObjectResult] = []
     for comp, t, y6, temp, melting, qty, children, _ in parent.releases:
-        objects.extend(_fly_cached(comp, t, y6, temp, melting, qty, children, ctx, events))
+        objects.extend(fly_fragment_cached(comp, t, y6, temp, melting, qty, children, ctx, events))
     events.sort(key=lambda e: e.time_s)
     if lmf_object_ids is not None:
         chosen = [r for r in objects if r.id in lmf_object_ids]

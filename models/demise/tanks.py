@@ -1,4 +1,4 @@
-"""Fast demise evaluation of a tank design for the optimiser (MODELS.md 6.1-6.3, issue 5).
+"""Fast demise evaluation of a tank design for the optimiser (MODELS.md 6.1-6.3).
 
 The parent phase depends only on the spacecraft (a cube of side (m_s / rho_s)^(1/3) with a
 single Al-6061-T6 wall of 3 mm by default) and the initial state, not on the tanks, because the
@@ -8,24 +8,14 @@ Each design then costs one fragment simulation: n identical tanks share one traj
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 from models.demise import coefficients as C
 from models.demise.objects import Component, InitialState, Options, Spacecraft, wall_panels
-from models.demise.simulation import ParentPhase, _Context, _fly_cached, simulate_parent
+from models.demise.simulation import (FlightContext, ParentPhase, fly_fragment_cached,
+                                      simulate_parent)
 from models.materials import Material, material_table
-
-
-def tank_outer_radius(volume_m3: float, n_tanks: int, thickness_m: float, shape: str) -> float:
-    """Outer radius (m) of one of n tanks sharing the volume v_p equally, MODELS.md 6.3.
-
-    sphere r_t = ((3/(4 pi)) v_p/n)^(1/3) + t; cylinder (inner height = inner diameter)
-    r_t = ((1/(2 pi)) v_p/n)^(1/3) + t.
-    """
-    k = 3.0 / (4.0 * math.pi) if shape == "sphere" else 1.0 / (2.0 * math.pi)
-    return (k * volume_m3 / n_tanks) ** (1.0 / 3.0) + thickness_m
 
 
 def tank_component(material: Material, shape: str, outer_radius_m: float, thickness_m: float,
@@ -54,12 +44,12 @@ def scenario_spacecraft(spacecraft_mass_kg: float, mean_density_kg_m3: float = 1
 def cached_parent_phase(spacecraft_mass_kg: float, mean_density_kg_m3: float = 100.0,
                         wall_thickness_m: float = 3e-3, wall_material: str = "Al-6061-T6",
                         initial: InitialState = InitialState(), options: Options = Options()
-                        ) -> tuple[ParentPhase, _Context]:
+                        ) -> tuple[ParentPhase, FlightContext]:
     """Parent phase of the scenario (cached per argument tuple; every argument hashable)."""
-    ctx = _Context(options, None)
+    ctx = FlightContext(options, None)
     craft = scenario_spacecraft(spacecraft_mass_kg, mean_density_kg_m3, wall_thickness_m,
                                 wall_material)
-    return simulate_parent(craft, initial, options, _ctx=ctx), ctx
+    return simulate_parent(craft, initial, options, context=ctx), ctx
 
 
 @dataclass(frozen=True)
@@ -69,7 +59,7 @@ class TankDemise:
     demise_altitude_m: float | None
     tank_mass_kg: float  # one tank
     final_mass_kg: float  # one tank
-    impact_energy_j: float  # one tank (0 when demised)
+    impact_energy_j: float  # one tank (0 when demised; see tank_design_demise)
     casualty_area_m2: float  # all n tanks (those with impact energy >= 15 J)
     end: str
 
@@ -81,20 +71,26 @@ def tank_design_demise(spacecraft_mass_kg: float, material: Material, shape: str
                        wall_material: str = "Al-6061-T6") -> TankDemise:
     """Demise of n identical empty tanks released at main break-up of the scenario's parent.
 
-    ~1 ms after warm-up (the parent phase is cached per scenario; see benchmarks/bench_demise).
+    The parent phase is cached per scenario, so a design costs one tank trajectory. A tank
+    ending "harmless" (kinetic energy below the harm threshold of demise_coefficients.json,
+    15 J, while still aloft) reports its energy at that crossing capped at the threshold: the
+    event is located to the integrator's tolerance, so the trajectory may say 15.002 J.
     """
     phase, ctx = cached_parent_phase(spacecraft_mass_kg, mean_density_kg_m3, wall_thickness_m,
                                      wall_material, initial, options)
     tank = tank_component(material, shape, outer_radius_m, thickness_m, n_tanks)
     events: list = []
-    ctx.__dict__.pop("cache", None)
-    results = _fly_cached(tank, phase.breakup_time_s, phase.breakup_state.copy(),
-                          ctx.coef[C.T_INITIAL], False, n_tanks, [], ctx, events)
+    ctx.fragment_cache.clear()  # every design its own tank: nothing to share with the last
+    results = fly_fragment_cached(tank, phase.breakup_time_s, phase.breakup_state.copy(),
+                                  ctx.coef[C.T_INITIAL], False, n_tanks, [], ctx, events)
     r = results[0]
     lmf = 1.0 - r.final_mass_kg / r.initial_mass_kg
+    energy = 0.0 if r.demised or r.impact_energy_j is None else float(r.impact_energy_j)
+    if r.end == "harmless":
+        energy = min(energy, float(ctx.coef[C.KE_HARMLESS]))
     return TankDemise(liquid_mass_fraction=lmf, demised=r.demised,
                       demise_altitude_m=None if r.demise_altitude_m is None
                       else float(r.demise_altitude_m),
                       tank_mass_kg=r.initial_mass_kg, final_mass_kg=r.final_mass_kg,
-                      impact_energy_j=0.0 if r.impact_energy_j is None else r.impact_energy_j,
+                      impact_energy_j=energy,
                       casualty_area_m2=n_tanks * r.casualty_area_m2, end=r.end)

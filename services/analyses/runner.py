@@ -19,7 +19,7 @@ from models.materials import Material
 from services.platform import jobs
 from services.platform.db import session_scope
 from services.platform.materials import materials as material_database
-from services.platform.settings import get_settings
+from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
 
@@ -43,14 +43,14 @@ class Outcome:
 Compute = Callable[[dict, Mapping[str, Material], Callable[[dict], None]], Outcome]
 
 
-def run_job(job_id: str, compute: Compute) -> None:
-    with session_scope() as session:
+def run_job(settings: Settings, job_id: str, compute: Compute) -> None:
+    with session_scope(settings) as session:
         job = jobs.start_job(session, job_id)
         if job is None:  # finished already (a redelivered task) or unknown
             log.info("job %s is not runnable; skipping", job_id)
             return
         try:
-            table = material_database(session, get_settings())
+            table = material_database(session, settings)
             outcome = compute(job.input, table, lambda p: jobs.set_progress(session, job_id, p))
         except TRANSIENT_ERRORS:
             raise
@@ -63,7 +63,7 @@ def run_job(job_id: str, compute: Compute) -> None:
                           artifacts=outcome.artifacts)
 
 
-def guarded(job_id: str, work: Callable[[], None]) -> None:
+def guarded(settings: Settings, job_id: str, work: Callable[[], None]) -> None:
     """Run one step of a multi-task job; a deterministic error fails the job with its reason
     (transient ones propagate, and the task retries)."""
     try:
@@ -72,7 +72,7 @@ def guarded(job_id: str, work: Callable[[], None]) -> None:
         raise
     except Exception as exc:
         log.exception("job %s failed", job_id)
-        with session_scope() as session:
+        with session_scope(settings) as session:
             jobs.fail_job(session, job_id, type(exc).__name__, str(exc))
 
 
@@ -118,7 +118,7 @@ def analyse_survivability(request, materials: Mapping[str, Material],
 
 def compute_reentry(job_input: dict, materials: Mapping[str, Material],
                     _report: Callable[[dict], None]) -> Outcome:
-    from services.analyses.reentry import ReentryConfig, check_reentry_config
+    from services.analyses.reentry_schema import ReentryConfig, check_reentry_config
 
     config = ReentryConfig.model_validate(job_input)
     check_reentry_config(config, materials)
@@ -127,7 +127,7 @@ def compute_reentry(job_input: dict, materials: Mapping[str, Material],
 
 def compute_survivability(job_input: dict, materials: Mapping[str, Material],
                           _report: Callable[[dict], None]) -> Outcome:
-    from services.analyses.survivability import SurvivabilityRequest, check_survivability_request
+    from services.analyses.survivability_schema import SurvivabilityRequest, check_survivability_request
 
     request = SurvivabilityRequest.model_validate(job_input)
     check_survivability_request(request, materials)

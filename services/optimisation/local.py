@@ -8,25 +8,27 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Mapping
 
 from models.materials import Material
-from services.optimisation import optimiser
-from services.optimisation import problem
-from services.optimisation.orchestrator import front_of, hypervolume_of, optimiser_settings
+from services.optimisation import optimiser, problem
+from services.optimisation.design import Design, decode, variable_bounds
+from services.optimisation.job_problem import optimiser_settings
+from services.optimisation.results import front_of, hypervolume_of
+from services.optimisation.scenario import Scenario
 
 _worker_state: dict = {}
 
 
 def init_worker(scenario_json: dict, materials: dict) -> None:
     """Process-pool initializer: the scenario and materials every evaluation in it uses."""
-    _worker_state["scenario"] = problem.Scenario.model_validate(scenario_json)
+    _worker_state["scenario"] = Scenario.model_validate(scenario_json)
     _worker_state["materials"] = materials
 
 
 def evaluate_in_worker(design: dict) -> dict:
     return problem.evaluate_design(_worker_state["scenario"], _worker_state["materials"],
-                                   problem.Design(**design))
+                                   Design(**design))
 
 
-def run_local(scenario: problem.Scenario, materials: Mapping[str, Material], processes: int,
+def run_local(scenario: Scenario, materials: Mapping[str, Material], processes: int,
               on_generation: Callable[[int, int, float], None] | None = None) -> dict:
     """Optimise in this machine's processes; returns the front, every evaluated row, figures."""
     settings = optimiser_settings(scenario)
@@ -37,7 +39,7 @@ def run_local(scenario: problem.Scenario, materials: Mapping[str, Material], pro
                              initargs=(scenario.model_dump(mode="json"), dict(materials))) as pool:
 
         def evaluate(genes_list):
-            designs = [problem.decode(scenario, g) for g in genes_list]
+            designs = [decode(scenario, g) for g in genes_list]
             todo = {d.key(): d for d in designs if d.key() not in cache}
             counts["cache_hits"] += len(designs) - len(todo)
             counts["evaluations"] += len(todo)
@@ -49,9 +51,9 @@ def run_local(scenario: problem.Scenario, materials: Mapping[str, Material], pro
             if on_generation:
                 on_generation(k + 1, settings.generations, hypervolume_of(step.fitness))
 
-        bounds = optimiser.Bounds.from_gene_space(*problem.gene_space(scenario))
+        bounds = optimiser.Bounds(*variable_bounds(scenario))
         result = optimiser.optimise(settings, bounds, evaluate, report)
-    final = {problem.decode(scenario, g).key() for g in result.population}
+    final = {decode(scenario, g).key() for g in result.population}
     rows = [cache[k] for k in sorted(final)]
     return {"front": front_of(rows), "hypervolume": hypervolume_of(result.fitness),
             "evaluations": counts["evaluations"], "cache_hits": counts["cache_hits"],

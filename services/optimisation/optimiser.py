@@ -1,4 +1,4 @@
-"""NSGA-II as a pure step function (MODELS.md 6.5; SERVICE.md 4, determinism; issue 5).
+"""NSGA-II as a pure step function (MODELS.md 6.5; SERVICE.md 4, determinism).
 
 The optimiser knows nothing about tanks: it works on *genes* (lists of floats), :class:`Bounds`
 (with an integer mask), and *fitness* triples ``(f1, f2, v)`` -- two objectives, both
@@ -55,8 +55,8 @@ survivors into ``population + offspring`` of the call, to carry per-individual k
 **Integer genes** are real-coded on bounds widened by 0.5 on each side (MODELS 6.5):
 ``Bounds`` holds the *variable* bounds (integers for integer genes) and ``gene_lower`` /
 ``gene_upper`` are ``[lower - 0.5, upper + 0.5]``, every integer owning a gene interval of
-width 1 (a problem that already gives widened bounds: ``Bounds.from_gene_space(lo, hi, mask)``);
-:func:`decode_integer_genes` rounds half up (``floor(g + 0.5)``) and clamps. A real gene with
+width 1; the problem's decoder (services.optimisation.design) rounds them half up
+(``floor(g + 0.5)``) and clamps. A real gene with
 ``lower == upper`` is held at its value (DEAP's operators would divide by its zero width).
 
 **Constraint handling** -- Deb's constrained domination (feasible first; of two infeasible, the
@@ -172,16 +172,7 @@ class Bounds:
                 raise ValueError(f"bounds: gene {i} has lower {lo} > upper {hi}")
             if self.is_integer[i] and (lo != math.floor(lo) or hi != math.floor(hi)):
                 raise ValueError(f"bounds: integer gene {i} needs integer bounds, got [{lo}, {hi}] "
-                                 "(already widened gene bounds? use Bounds.from_gene_space)")
-
-    @classmethod
-    def from_gene_space(cls, gene_lower: Sequence[float], gene_upper: Sequence[float],
-                        is_integer: Sequence[bool]) -> Bounds:
-        """Bounds from gene-space bounds in which integer genes are already widened by 0.5 (as a
-        problem's ``gene_space()`` may return them, e.g. ``[-0.5, 2.5]`` for three choices)."""
-        lower = [lo + 0.5 if integer else lo for lo, integer in zip(gene_lower, is_integer)]
-        upper = [hi - 0.5 if integer else hi for hi, integer in zip(gene_upper, is_integer)]
-        return cls(lower, upper, list(is_integer))
+                                 "(give the variable bounds, not the widened gene bounds)")
 
     @property
     def size(self) -> int:
@@ -198,29 +189,12 @@ class Bounds:
         return [hi + 0.5 if integer else hi for hi, integer in zip(self.upper, self.is_integer)]
 
 
-def decode_integer_genes(genes: Sequence[float], bounds: Bounds) -> list[float | int]:
-    """Genes with every integer gene rounded half up (``floor(g + 0.5)``) and clamped to its bounds.
-
-    A convenience for the problem's decoder and for caching by decoded design; real genes pass
-    through unchanged.
-    """
-    out: list[float | int] = []
-    for g, lo, hi, integer in zip(genes, bounds.lower, bounds.upper, bounds.is_integer):
-        out.append(int(min(max(math.floor(g + 0.5), lo), hi)) if integer else g)
-    return out
-
-
 def evaluation_budget(settings: OptimiserSettings) -> int:
     """Designs evaluated by a full run: ``population * generations``."""
     return settings.population * settings.generations
 
 
 # --------------------------------------------------------------------------- RNG state
-
-
-def new_rng_state(seed: int) -> RngState:
-    """The JSON state of ``random.Random(seed)``."""
-    return rng_state_to_json(random.Random(seed).getstate())
 
 
 def rng_state_to_json(state: tuple) -> RngState:

@@ -1,4 +1,4 @@
-"""Plots of tank designs (issue 5): the Pareto front (``GET /v1/optimisations/{id}/front.png|.svg``)
+"""Plots of tank designs: the Pareto front (``GET /v1/optimisations/{id}/front.png|.svg``)
 and the design-space trends (``POST /v1/sweeps``, design-space sweep).
 
 * :func:`front_figure` -- PNP (y) against LMF (x), both maximised, for a front given as rows
@@ -29,8 +29,8 @@ import matplotlib
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-TYPICAL_MASS_RATIO = (0.10, 0.20)  # MODELS 6.4: tank assembly mass / propellant mass, typical
-TYPICAL_PRESSURE_MPA = (2.0, 4.0)  # MODELS 6.4: typical storage pressure
+from models.tanks import TYPICAL_MASS_RATIO, TYPICAL_PRESSURE_MPA
+
 
 MATERIAL_COLOURS = {"Al-6061-T6": "#1f77b4", "Ti-6Al-4V": "#d62728", "A316": "#2ca02c"}
 _EXTRA_COLOURS = ["#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"]

@@ -1,7 +1,6 @@
 """Quality measures of a front (MODELS.md 7): Pareto filter and hypervolume, both objectives maximised.
 
 * :func:`non_dominated` -- indices of the non-dominated points (O(n log n) sweep);
-* :func:`pareto_front` -- the non-dominated rows of a list of result rows (dicts), by a key;
 * :func:`hypervolume_2d` -- exact area dominated by a set of points and bounded by a reference
   point (sort-based sweep);
 * :func:`normalised_hypervolume` -- points mapped by the ideal and nadir points of a reference
@@ -18,7 +17,7 @@ duplicates of a non-dominated point are all returned.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 Point = tuple[float, float]
 
@@ -35,11 +34,6 @@ def _points(points: Sequence[Sequence[float]]) -> list[tuple[float, float]]:
             raise ValueError(f"point {i} is not finite: {p!r}")
         out.append((x, y))
     return out
-
-
-def dominates(a: Sequence[float], b: Sequence[float]) -> bool:
-    """Pareto dominance for maximisation: ``a`` no worse in both objectives and better in one."""
-    return a[0] >= b[0] and a[1] >= b[1] and (a[0] > b[0] or a[1] > b[1])
 
 
 def non_dominated(points: Sequence[Sequence[float]]) -> list[int]:
@@ -61,40 +55,6 @@ def non_dominated(points: Sequence[Sequence[float]]) -> list[int]:
         elif y == best_y and x == x_at_best:
             keep.append(i)  # a duplicate of the point that set best_y
     return sorted(keep)
-
-
-def _default_key(row: dict) -> tuple[float, float] | None:
-    if row.get("feasible") is False:
-        return None
-    x, y = row.get("liquid_mass_fraction"), row.get("probability_of_no_penetration")
-    if x is None or y is None:
-        return None
-    return (x, y)
-
-
-def pareto_front(rows: Sequence, key: Callable[[object], Sequence[float] | None] = _default_key,
-                 unique: bool = False) -> list:
-    """The non-dominated rows, sorted by the key's first objective (stable).
-
-    ``key(row)`` gives the row's ``(f1, f2)`` to maximise, or None to leave the row out
-    (infeasible); the default reads ``liquid_mass_fraction`` and ``probability_of_no_penetration``
-    and skips rows with ``feasible: False`` or missing objectives. ``unique=True`` keeps the first
-    row of each objective pair.
-    """
-    kept = [(row, key(row)) for row in rows]
-    kept = [(row, k) for row, k in kept if k is not None]
-    idx = non_dominated([k for _, k in kept])
-    front = [kept[i] for i in idx]
-    if unique:
-        seen, deduped = set(), []
-        for row, k in front:
-            t = (float(k[0]), float(k[1]))
-            if t not in seen:
-                seen.add(t)
-                deduped.append((row, k))
-        front = deduped
-    front.sort(key=lambda rk: (float(rk[1][0]), -float(rk[1][1])))
-    return [row for row, _ in front]
 
 
 def hypervolume_2d(points: Sequence[Sequence[float]], reference_point: Sequence[float]) -> float:

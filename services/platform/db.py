@@ -12,18 +12,18 @@ from sqlalchemy import create_engine, event, text
 from sqlalchemy.engine import Engine
 from sqlalchemy.orm import Session
 
-from services.platform.settings import get_settings
+from services.platform.settings import Settings
 
 
 def _dumps(value) -> str:
     return orjson.dumps(value, option=orjson.OPT_SERIALIZE_NUMPY).decode()
 
 
-_engines: dict[tuple[int, str], Engine] = {}
+_engines: dict[tuple, Engine] = {}
 _lock = threading.Lock()
 
 
-def make_engine(url: str, redoable: bool = False) -> Engine:
+def make_engine(url: str, pool_size: int, redoable: bool = False) -> Engine:
     if url.startswith("sqlite"):
         engine = create_engine(url, connect_args={"timeout": 30, "check_same_thread": False})
 
@@ -38,7 +38,7 @@ def make_engine(url: str, redoable: bool = False) -> Engine:
         return engine
     # The pool holds as many connections as the gateway's thread pool runs requests: with fewer,
     # overflow connections are opened and closed per request, which costs ~5 ms each.
-    pool = get_settings().database_pool_size
+    pool = pool_size
     if redoable:
         # See session_scope(redoable=True): commits that return before their WAL record is on
         # disk, and no ping per checkout (a connection the server dropped fails its task, which
@@ -52,31 +52,31 @@ def make_engine(url: str, redoable: bool = False) -> Engine:
     return create_engine(url, pool_pre_ping=True, pool_size=pool, max_overflow=pool)
 
 
-def get_engine(url: str | None = None, redoable: bool = False) -> Engine:
-    """One engine per process, URL and kind; a forked worker child makes its own (pid in the
-    key)."""
-    url = url or get_settings().sqlalchemy_url
-    key = (os.getpid(), url, redoable)
+def get_engine(settings: Settings, redoable: bool = False) -> Engine:
+    """One engine per process, URL, pool size and kind; a forked worker child makes its own
+    (pid in the key)."""
+    url, pool_size = settings.sqlalchemy_url, settings.database_pool_size
+    key = (os.getpid(), url, pool_size, redoable)
     engine = _engines.get(key)
     if engine is None:
         with _lock:  # the gateway's threads race for the first engine
-            engine = _engines.get(key) or _engines.setdefault(key, make_engine(url, redoable))
+            engine = _engines.get(key) or _engines.setdefault(
+                key, make_engine(url, pool_size, redoable))
     return engine
 
 
-def get_autocommit_engine(url: str | None = None) -> Engine:
+def get_autocommit_engine(settings: Settings) -> Engine:
     """The same pool, each statement its own transaction (one round trip for one INSERT)."""
-    url = url or get_settings().sqlalchemy_url
-    key = (os.getpid(), url, "autocommit")
+    key = (os.getpid(), settings.sqlalchemy_url, settings.database_pool_size, "autocommit")
     engine = _engines.get(key)
     if engine is None:
         engine = _engines.setdefault(
-            key, get_engine(url).execution_options(isolation_level="AUTOCOMMIT"))
+            key, get_engine(settings).execution_options(isolation_level="AUTOCOMMIT"))
     return engine
 
 
 @contextmanager
-def session_scope(url: str | None = None, redoable: bool = False) -> Iterator[Session]:
+def session_scope(settings: Settings, redoable: bool = False) -> Iterator[Session]:
     """A session that commits on success and rolls back on error.
 
     ``redoable=True`` is for work whose loss the caller recovers from by doing it again (the
@@ -84,7 +84,7 @@ def session_scope(url: str | None = None, redoable: bool = False) -> Iterator[Se
     On PostgreSQL its COMMIT returns before the WAL record reaches the disk
     (``synchronous_commit = off``): a database crash may lose the last fraction of a second of
     such commits, never corrupt them."""
-    session = Session(get_engine(url, redoable), expire_on_commit=False)
+    session = Session(get_engine(settings, redoable), expire_on_commit=False)
     try:
         yield session
         session.commit()
@@ -95,6 +95,6 @@ def session_scope(url: str | None = None, redoable: bool = False) -> Iterator[Se
         session.close()
 
 
-def ping(url: str | None = None) -> None:
-    with get_engine(url).connect() as connection:
+def ping(settings: Settings) -> None:
+    with get_engine(settings).connect() as connection:
         connection.execute(text("SELECT 1"))

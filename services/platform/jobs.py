@@ -9,7 +9,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import Boolean, Connection, DateTime, bindparam, select, text, update
+from sqlalchemy import Boolean, Connection, DateTime, bindparam, text, update
 from sqlalchemy.orm import Session
 
 from services.platform.orm import FINAL_STATUSES, Job, JobArtifact, JSONType, new_id, utcnow
@@ -144,8 +144,3 @@ def job_summary(job: Job) -> dict[str, Any]:
         "result": job.result,
         "error": job.error,
     }
-
-
-def list_jobs(session: Session, kind: str, limit: int = 50) -> list[Job]:
-    return list(session.scalars(select(Job).where(Job.kind == kind)
-                                .order_by(Job.created_at.desc()).limit(limit)))

@@ -9,18 +9,41 @@ from __future__ import annotations
 from celery import Celery
 from kombu import Connection, Exchange, Queue
 
-from services.platform.settings import QUEUES, Settings, get_settings
+from services.platform.settings import QUEUES, Settings
 
-#: Task names, by queue: the routing key of every task is its queue's name.
+# The one table of task names: the workers register their tasks under these names, the gateway
+# and the orchestrator send by them, and each task's queue (its routing key) is looked up here.
+MISSION_SWEEP = "demisurv.orchestrator.mission_sweep"
+REENTRY_ANALYSIS = "demisurv.demise.reentry_analysis"
+SURVIVABILITY_ANALYSIS = "demisurv.survivability.survivability_analysis"
+OPTIMISATION_STEP = "demisurv.orchestrator.optimisation_step"
+RECONCILE = "demisurv.orchestrator.reconcile"
+EVALUATE_DEMISE = "demisurv.demise.evaluate_designs"
+EVALUATE_SURVIVABILITY = "demisurv.survivability.evaluate_designs"
+
+#: Task name -> queue.
 TASKS = {
-    "demisurv.orchestrator.mission_sweep": "orchestrator",
-    "demisurv.demise.reentry_analysis": "demise",
-    "demisurv.survivability.survivability_analysis": "survivability",
-    "demisurv.orchestrator.optimisation_step": "orchestrator",
-    "demisurv.orchestrator.reconcile": "orchestrator",
-    "demisurv.demise.evaluate_designs": "demise",
-    "demisurv.survivability.evaluate_designs": "survivability",
+    MISSION_SWEEP: "orchestrator",
+    REENTRY_ANALYSIS: "demise",
+    SURVIVABILITY_ANALYSIS: "survivability",
+    OPTIMISATION_STEP: "orchestrator",
+    RECONCILE: "orchestrator",
+    EVALUATE_DEMISE: "demise",
+    EVALUATE_SURVIVABILITY: "survivability",
 }
+#: An optimisation's evaluation task of each half (a design's halves run on their own queues).
+EVALUATE_TASKS = {"demise": EVALUATE_DEMISE, "survivability": EVALUATE_SURVIVABILITY}
+
+
+class UnknownTask(LookupError):
+    """A task name missing from :data:`TASKS`: a programming error, never a broker outage."""
+
+
+def queue_of(task_name: str) -> str:
+    try:
+        return TASKS[task_name]
+    except KeyError:
+        raise UnknownTask(f"no task named {task_name!r} (services.platform.queue.TASKS)") from None
 
 
 def transport_options(settings: Settings) -> dict:
@@ -64,15 +87,14 @@ def celery_config(settings: Settings) -> dict:
         # The reconciler (services.optimisation.reconcile), run by the beat embedded in the
         # orchestrator worker (`demisurv worker --beat`).
         "beat_schedule": {"reconcile": {
-            "task": "demisurv.orchestrator.reconcile", "schedule": settings.reconcile_interval_s,
+            "task": RECONCILE, "schedule": settings.reconcile_interval_s,
             "options": {"queue": "orchestrator", "routing_key": "orchestrator",
                         "expires": settings.reconcile_interval_s}}},
         "beat_schedule_filename": str(settings.data_dir / "celerybeat-schedule"),
     }
 
 
-def make_celery(settings: Settings | None = None) -> Celery:
-    settings = settings or get_settings()
+def make_celery(settings: Settings) -> Celery:
     app = Celery("demisurv", set_as_current=False)
     app.conf.update(celery_config(settings))
     return app
@@ -93,8 +115,9 @@ def worker_argv(queues: str, concurrency: int, log_level: str, hostname: str,
 
 
 def send(app: Celery, task_name: str, *args) -> None:
-    """Send a task by name to its declared queue (the gateway never imports task bodies)."""
-    queue = TASKS[task_name]
+    """Send a task by name to its declared queue (the gateway never imports task bodies).
+    Raises :class:`UnknownTask` before touching the broker for a name not in the table."""
+    queue = queue_of(task_name)
     app.send_task(task_name, args=list(args), queue=queue, routing_key=queue)
 
 

@@ -9,7 +9,7 @@ import pytest
 
 from models.materials import material_table
 from services.optimisation.local import run_local
-from services.optimisation.problem import Scenario
+from services.optimisation.scenario import Scenario
 from tests.integration.conftest import wait_until
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -21,7 +21,7 @@ from sqlalchemy import create_engine, make_url, text
 
 from models.materials import material_table
 from services.optimisation.local import run_local
-from services.optimisation.problem import Scenario
+from services.optimisation.scenario import Scenario
 from tests.integration.conftest import (DEMISURV, POSTGRES_ADMIN_URL, Stack, free_port, http_ok,
                                         spawn, wait_until)
 

@@ -1,13 +1,14 @@
-"""Alembic environment: the URL comes from the caller (services.platform.migrate) or from Settings."""
+"""Alembic environment: the URL comes from the caller (services.platform.migrate), or, for the
+``alembic`` command line (a composition root of its own), from the environment's Settings."""
 
 from alembic import context
 
 from services.platform.db import make_engine
 from services.platform.orm import Base
-from services.platform.settings import get_settings
+from services.platform.settings import Settings
 
 config = context.config
-url = config.get_main_option("sqlalchemy.url") or get_settings().sqlalchemy_url
+url = config.get_main_option("sqlalchemy.url") or Settings().sqlalchemy_url
 
 
 def run_migrations_offline() -> None:
@@ -18,7 +19,7 @@ def run_migrations_offline() -> None:
 
 
 def run_migrations_online() -> None:
-    engine = make_engine(url)
+    engine = make_engine(url, pool_size=1)
     with engine.connect() as connection:
         context.configure(connection=connection, target_metadata=Base.metadata,
                           render_as_batch=url.startswith("sqlite"))

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 DEMISURV = str(Path(sys.executable).with_name("demisurv"))
 TRIPLE_WALL = {"equation": "srl_triple_wall", "velocity_km_s": 7.0, "impact_angle_deg": 0.0,
                "projectile_density_g_cm3": 2.7,

@@ -1,18 +1,15 @@
-"""JSON-level entry points: ble, survivability request checks and output, fast optimiser entry."""
+"""JSON-level entry points: ble, survivability request checks and output."""
 
 import pytest
 from pydantic import TypeAdapter, ValidationError
 
 from models.materials import material_table
 from services.platform.errors import InputError
-from services.analyses.survivability import (
+from services.analyses.survivability import critical_diameter, run_survivability
+from services.analyses.survivability_schema import (
     BleRequest,
     SurvivabilityRequest,
     check_survivability_request,
-    critical_diameter,
-    run_survivability,
-    tank_design_pnp,
-    tank_scenario,
 )
 
 MATERIALS = material_table()
@@ -97,27 +94,10 @@ def test_overlapping_components_are_rejected():
 def test_user_environment_request_runs(tmp_path):
     import json
     from pathlib import Path
-    doc = json.loads((Path(__file__).resolve().parents[2] / "examples/environment/environment.json").read_text())
+    doc = json.loads((Path(__file__).resolve().parents[4] / "examples/environment/environment.json").read_text())
     req = request(environment={"model": "user", "elements": doc["elements"], "cumulative_flux": doc["cumulative_flux"]})
     out = run_survivability(req, MATERIALS)
     assert out["environment"]["total_flux_m2_yr"] == pytest.approx(1100.0)
-
-
-def test_fast_entry_matches_the_json_entry_for_the_same_layout():
-    scenario = tank_scenario(1.7, MATERIALS["Al-6061-T6"])
-    fast = tank_design_pnp(scenario, 2, "sphere", 0.2, 0.002, MATERIALS["Ti-6Al-4V"], 10)
-    doc = request().model_dump()
-    for k, x in enumerate((0.24, -0.24)):
-        doc["components"][k]["position_m"] = [x, 0.0, 0.0]
-    doc["options"] = {"cf_ball_method": "circle"}
-    out = run_survivability(SurvivabilityRequest.model_validate(doc), MATERIALS)
-    assert fast["pnp"] == pytest.approx(out["probability_of_no_penetration"], rel=1e-9)
-
-
-def test_fast_entry_reports_a_layout_that_does_not_fit_as_infeasible():
-    scenario = tank_scenario(1.0, MATERIALS["Al-6061-T6"])
-    res = tank_design_pnp(scenario, 6, "cylinder", 0.3, 0.002, MATERIALS["A316"], 5)
-    assert res == {"feasible": False, "pnp": None, "probability": None}
 
 
 def test_flux_png_is_a_png_image():

@@ -9,7 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from models.atmosphere import atmosphere_at, atmosphere_table, properties, published_densities
+from models.atmosphere import atmosphere, atmosphere_table, properties, published_densities
+from models.demise.atmosphere import atmosphere_at
 
 # (altitude km, density kg/m^3) from Table I. Below 86 km the table comes from ussa1976 alone;
 # above, these altitudes are NOT among the correction anchors (models/data/...csv), so they
@@ -76,3 +77,15 @@ def test_below_sea_level_clamps_and_above_top_extrapolates_exponentially():
     rho_1001 = atmosphere_at(table, 1_001_000.0)[0]
     assert rho_1001 < rho_1000
     assert rho_1001 / rho_1000 == pytest.approx(rho_1000 / rho_999, rel=1e-3)
+
+
+def test_plain_python_lookup_equals_the_compiled_kernel_bit_for_bit():
+    # The mission-sizing model (and the gateway) read the table in plain Python, the
+    # integrator through the numba kernel: the same design must see the same density.
+    import numpy as np
+
+    table = atmosphere_table()
+    altitudes = np.concatenate([np.random.default_rng(7).uniform(-2e3, 1.3e6, 20000),
+                                np.arange(0.0, 1.01e6, 4999.0), [0.0, 86e3, 1e6, 1.2e6]])
+    for z in altitudes:
+        assert atmosphere(float(z)) == tuple(float(v) for v in atmosphere_at(table, float(z))), z

@@ -17,14 +17,13 @@ from services.optimisation.optimiser import (
     Bounds,
     OptimiserSettings,
     _Individual,
-    decode_integer_genes,
     evaluation_budget,
     initial_population,
-    new_rng_state,
     next_generation,
     normalise_fitness,
     optimise,
     rng_state_from_json,
+    rng_state_to_json,
     select_survivors,
 )
 from services.optimisation.quality import normalised_hypervolume
@@ -44,6 +43,13 @@ def zdt1_max(genes):
 # at the nadir minus 10 %: in minimisation form, integral_0^1 (1.1 - (1 - sqrt x)) dx + 0.1 * 1.1
 # = 0.1 + 2/3 + 0.11.
 ZDT1_TRUE_HV = 0.1 + 2.0 / 3.0 + 0.11
+
+
+def decode_integer_genes(genes, bounds):
+    """This test problem's decoder: integer genes rounded half up and clamped (as the tank
+    problem's, services.optimisation.design)."""
+    return [int(min(max(math.floor(g + 0.5), lo), hi)) if integer else g
+            for g, lo, hi, integer in zip(genes, bounds.lower, bounds.upper, bounds.is_integer)]
 
 
 def tank_like_fitness(genes):
@@ -99,18 +105,12 @@ def test_integer_genes_live_on_bounds_widened_by_half_a_unit():
     assert TANK_LIKE.gene_upper == [2.5, 3.5, 5.0, 1.5]
 
 
-def test_bounds_from_an_already_widened_gene_space():
-    """A problem may give gene-space bounds directly (three materials: [-0.5, 2.5])."""
-    b = Bounds.from_gene_space([-0.5, 0.5, 0.5, -0.5], [2.5, 3.5, 5.0, 1.5], [True, True, False, True])
-    assert b == TANK_LIKE
-    with pytest.raises(ValueError, match="from_gene_space"):
+def test_bounds_refuse_already_widened_integer_bounds():
+    """Bounds take the variable bounds (three materials: [0, 2]) and widen them themselves."""
+    assert TANK_LIKE.gene_lower == [-0.5, 0.5, 0.5, -0.5]
+    assert TANK_LIKE.gene_upper == [2.5, 3.5, 5.0, 1.5]
+    with pytest.raises(ValueError, match="not the widened gene bounds"):
         Bounds([-0.5, 0.5, 0.5, -0.5], [2.5, 3.5, 5.0, 1.5], [True, True, False, True])
-
-
-def test_decoding_rounds_half_up_and_clamps_integer_genes():
-    assert decode_integer_genes([-0.5, 3.5, 1.234, 0.49], TANK_LIKE) == [0, 3, 1.234, 0]
-    assert decode_integer_genes([2.5, 0.5, 5.0, 1.5], TANK_LIKE) == [2, 1, 5.0, 1]
-    assert decode_integer_genes([1.5, 2.4999, 0.5, 0.5], TANK_LIKE) == [2, 2, 0.5, 1]
 
 
 # --------------------------------------------------------------------------- fitness and constraints
@@ -289,7 +289,8 @@ def test_json_round_trip_of_every_stored_field_changes_nothing():
         step = next_generation(s, TANK_LIKE, stored["population"], stored["fitness"], stored["offspring"],
                                off_fit, stored["rng_state"])
     assert json.dumps(step) == json.dumps(direct[-1])
-    assert rng_state_from_json(json.loads(json.dumps(new_rng_state(3)))) == random.Random(3).getstate()
+    state = rng_state_to_json(random.Random(3).getstate())
+    assert rng_state_from_json(json.loads(json.dumps(state))) == random.Random(3).getstate()
 
 
 def test_arrival_order_of_evaluations_does_not_matter():

@@ -58,4 +58,16 @@ def test_a_broker_away_is_transient_for_a_task_not_a_failure_of_its_job():
         raise BrokerUnavailable("Error 111 connecting to 127.0.0.1:6379. Connection refused.")
 
     with pytest.raises(BrokerUnavailable):
-        guarded("a-job", hand_off)
+        guarded(Settings(), "a-job", hand_off)
+
+
+def test_an_unknown_task_name_fails_before_the_broker_is_touched():
+    from services.platform.queue import UnknownTask, queue_of, send
+
+    class NoBroker:
+        def send_task(self, *args, **kwargs):
+            raise AssertionError("sent to the broker")
+
+    assert queue_of("demisurv.demise.evaluate_designs") == "demise"
+    with pytest.raises(UnknownTask, match="demisurv.demise.evaluate_design'"):
+        send(NoBroker(), "demisurv.demise.evaluate_design", "a-job")

@@ -6,7 +6,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 DEMISURV = str(Path(sys.executable).with_name("demisurv"))
 EVALUATE_FIELDS = {"feasible", "liquid_mass_fraction", "probability_of_no_penetration",
                    "tank_mass_kg", "propellant_mass_kg", "mass_ratio", "max_pressure_mpa",

@@ -9,12 +9,12 @@ from services.platform.orm import Base
 
 
 def test_migrations_create_exactly_the_orm_schema(settings):
-    with get_engine(settings.sqlalchemy_url).connect() as connection:
+    with get_engine(settings).connect() as connection:
         assert compare_metadata(MigrationContext.configure(connection), Base.metadata) == []
 
 
 def test_a_job_goes_queued_running_completed_and_stays_completed(settings):
-    url = settings.sqlalchemy_url
+    url = settings
     with session_scope(url) as s:
         job_id = jobs.create_job(s, "mission_sweep", {"a": 1}).id
     with session_scope(url) as s:
@@ -32,7 +32,7 @@ def test_a_job_goes_queued_running_completed_and_stays_completed(settings):
 
 
 def test_a_redelivered_running_job_counts_a_second_attempt(settings):
-    url = settings.sqlalchemy_url
+    url = settings
     with session_scope(url) as s:
         job_id = jobs.create_job(s, "mission_sweep", {}).id
         jobs.start_job(s, job_id)
@@ -40,7 +40,7 @@ def test_a_redelivered_running_job_counts_a_second_attempt(settings):
 
 
 def test_a_failed_job_records_why_and_no_result(settings):
-    url = settings.sqlalchemy_url
+    url = settings
     with session_scope(url) as s:
         job_id = jobs.create_job(s, "mission_sweep", {}).id
         jobs.start_job(s, job_id)
@@ -52,7 +52,7 @@ def test_a_failed_job_records_why_and_no_result(settings):
 
 
 def test_get_job_checks_the_kind(settings):
-    with session_scope(settings.sqlalchemy_url) as s:
+    with session_scope(settings) as s:
         job_id = jobs.create_job(s, "mission_sweep", {}).id
         assert jobs.get_job(s, job_id, "optimisation") is None
         assert jobs.get_job(s, job_id, "mission_sweep") is not None

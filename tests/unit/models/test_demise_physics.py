@@ -96,7 +96,7 @@ def test_melting_energy_balance_heat_absorbed_equals_sensible_plus_latent_heat()
     assert obj.melt_onset_altitude_m is not None and obj.final_mass_kg < 0.9 * obj.initial_mass_kg
     # absorbed power A_w (q_av - eps sigma T^4), T held at T_m while melting
     from models.atmosphere import atmosphere_table
-    from models.demise.objects import environment, fragment_parameters
+    from models.demise.packing import environment, fragment_parameters
     p = fragment_parameters(sphere, sphere.own_mass(), 0.0)
     env, table = environment(Options()), atmosphere_table()
     power = []

@@ -5,7 +5,7 @@ from pathlib import Path
 
 from api.main import create_app
 
-SPEC = Path(__file__).resolve().parents[2] / "openapi" / "openapi.json"
+SPEC = Path(__file__).resolve().parents[3] / "openapi" / "openapi.json"
 
 
 def test_checked_in_openapi_document_matches_the_app():

@@ -1,4 +1,4 @@
-"""The tank design problem (MODELS.md section 6; issue 5): scenario, genes, sizing, evaluation."""
+"""The tank design problem (MODELS.md section 6): scenario, genes, sizing, evaluation."""
 
 import json
 import math
@@ -10,25 +10,31 @@ from pydantic import ValidationError
 import services.optimisation.problem as tp
 from models.materials import material_table
 from models.mission import cube_side_m
+from models.tanks import tank_positions
+from services.optimisation.design import (Design, decode, design_space, encode, parse_design,
+                                          variable_bounds)
+from services.optimisation.problem import combine, design_layout, evaluate_design, problem_context
+from services.optimisation.scenario import Scenario, check_scenario, scenario_key
 from services.platform.errors import InputError
-from services.analyses.survivability import tank_design_pnp, tank_scenario
-from services.optimisation.problem import (
-    Design,
-    Scenario,
-    check_scenario,
-    combine,
-    decode,
-    design_space,
-    encode,
-    evaluate_demise,
-    evaluate_design,
-    evaluate_survivability,
-    gene_space,
-    problem_context,
-    scenario_key,
-    tank_positions,
-    tank_sizing,
-)
+
+
+def evaluate_demise(ctx, design):
+    return tp.evaluate_demise(ctx, design, design_layout(ctx, design))
+
+
+def evaluate_survivability(ctx, design):
+    return tp.evaluate_survivability(ctx, design, design_layout(ctx, design))
+
+
+def gene_space(scenario):
+    """The optimiser's gene bounds: integer variables widened by 0.5 on each side."""
+    lower, upper, integer = variable_bounds(scenario)
+    return ([lo - 0.5 if i else lo for lo, i in zip(lower, integer)],
+            [hi + 0.5 if i else hi for hi, i in zip(upper, integer)], integer)
+
+
+def dominates(a, b):
+    return a[0] >= b[0] and a[1] >= b[1] and tuple(a) != tuple(b)
 
 #: The issue's example scenario, verbatim.
 ISSUE_SCENARIO = {
@@ -167,9 +173,17 @@ def test_scenario_key_ignores_the_optimiser_and_the_design_space(scenario, mater
 # genes
 
 
+def test_variable_bounds_are_the_first_and_last_choice_of_each_variable(scenario):
+    assert variable_bounds(scenario) == ([0.0, 1.0, 0.5, 0.0], [2.0, 3.0, 5.0, 1.0],
+                                         [True, True, False, True])
+
+
 def test_gene_bounds_widen_integer_genes_by_half_a_step(scenario):
     # MODELS.md 6.5: integer variables real-coded, bounds widened by 0.5 on each side
-    lower, upper, integer = gene_space(scenario)
+    from services.optimisation.optimiser import Bounds
+
+    bounds = Bounds(*variable_bounds(scenario))
+    lower, upper, integer = bounds.gene_lower, bounds.gene_upper, bounds.is_integer
     assert lower == [-0.5, 0.5, 0.5, -0.5]
     assert upper == [2.5, 3.5, 5.0, 1.5]
     assert integer == [True, True, False, True]
@@ -215,7 +229,7 @@ def test_equal_decoded_designs_share_a_key(scenario):
     assert a == b and a.key() == b.key() and hash(a) == hash(b)
     assert a.to_dict() == {"material": "Al-6061-T6", "tanks": 1, "thickness_mm": 1.5,
                            "shape": "sphere"}
-    assert Design.from_dict(a.to_dict()) == a
+    assert parse_design(a.to_dict()) == a
 
 
 def test_a_design_reads_back_from_its_key_exactly(scenario):
@@ -254,7 +268,7 @@ def test_cube_sides_of_the_spacecraft_classes(mass_kg, side_m, materials):
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_tank_radius_holds_the_volume_share(ctx, shape, n):
     # MODELS.md 6.3: the volume split equally; cylinder inner height = inner diameter
-    s = tank_sizing(ctx, Design("Al-6061-T6", n, 1.2, shape))
+    s = design_layout(ctx, Design("Al-6061-T6", n, 1.2, shape))
     r_i = s.inner_radius_m
     inner = 4 / 3 * math.pi * r_i ** 3 if shape == "sphere" else math.pi * r_i ** 2 * 2 * r_i
     assert n * inner == pytest.approx(ctx.tank_volume_m3, rel=1e-12)
@@ -280,27 +294,37 @@ def test_one_tank_sits_at_the_centre_and_other_planes_rotate_the_layout():
     assert not p[:, 0].any() and p[0][1] > 0
 
 
-def test_placement_agrees_with_the_survivability_entry_point(ctx, materials):
-    # default plane and K2: the same PNP as services.survivability.tank_design_pnp
-    surv = tank_scenario(ctx.side_m, materials["Al-6061-T6"])
+def test_placement_agrees_with_the_survivability_analysis(ctx, materials):
+    # default plane and K2: the same PNP as the survivability analysis of the same layout
+    from services.analyses.survivability import run_survivability
+    from services.analyses.survivability_schema import ComponentSpec, SurvivabilityRequest
+    from services.optimisation.scenario import survivability_request
+
     for d in (Design("Ti-6Al-4V", 3, 2.0, "cylinder"), Design("A316", 2, 1.0, "sphere")):
-        s = tank_sizing(ctx, d)
-        ref = tank_design_pnp(surv, d.tanks, d.shape, s.outer_radius_m, s.thickness_m,
-                              materials[d.material], 10)
+        s = design_layout(ctx, d)
+        base = survivability_request(ctx.scenario).model_dump()
+        comps = [ComponentSpec(id=str(k), shape=d.shape, position_m=list(p),
+                               material=d.material, thickness_mm=d.thickness_mm,
+                               radius_m=s.outer_radius_m, length_m=s.length_m or None,
+                               axis=s.axis or (0.0, 0.0, 1.0)).model_dump()
+                 for k, p in enumerate(s.positions_m)]
+        options = ctx.scenario.survivability.model_dump()  # the problem's circle method
+        request = base | {"components": comps, "options": options}
+        ref = run_survivability(SurvivabilityRequest.model_validate(request), materials)
         assert evaluate_survivability(ctx, d)["probability_of_no_penetration"] == \
-            pytest.approx(ref["pnp"], rel=1e-12)
+            pytest.approx(ref["probability_of_no_penetration"], rel=1e-9)
 
 
 def test_cylinder_pressure_is_the_hoop_stress_formula(ctx, materials):
     # MODELS.md 6.4: cylinder p_max = sigma_u t / (r_i SF), SF = 1.5
     d = Design("Al-6061-T6", 2, 3.0, "cylinder")
-    s = tank_sizing(ctx, d)
+    s = design_layout(ctx, d)
     assert s.max_pressure_mpa == pytest.approx(310.0 * 3e-3 / (s.inner_radius_m * 1.5), rel=1e-12)
 
 
 def test_sphere_pressure_is_twice_the_cylinder_formula(ctx):
     # MODELS.md 6.4: sphere p_max = 2 sigma_u t / (r_i SF), Ti-6Al-4V sigma_u = 950 MPa
-    s = tank_sizing(ctx, Design("Ti-6Al-4V", 1, 2.0, "sphere"))
+    s = design_layout(ctx, Design("Ti-6Al-4V", 1, 2.0, "sphere"))
     assert s.max_pressure_mpa == pytest.approx(2 * 950.0 * 2e-3 / (s.inner_radius_m * 1.5),
                                                rel=1e-12)
 
@@ -309,7 +333,7 @@ def test_safety_factor_is_a_setting(materials):
     a = problem_context(Scenario(), materials)
     b = problem_context(_with({}, sizing={"safety_factor": 3.0}), materials)
     d = Design("A316", 1, 2.0, "sphere")
-    assert tank_sizing(b, d).max_pressure_mpa == pytest.approx(tank_sizing(a, d).max_pressure_mpa / 2)
+    assert design_layout(b, d).max_pressure_mpa == pytest.approx(design_layout(a, d).max_pressure_mpa / 2)
 
 
 def test_typical_design_has_a_mass_ratio_of_10_to_20_percent(ctx):
@@ -322,13 +346,13 @@ def test_typical_design_has_a_mass_ratio_of_10_to_20_percent(ctx):
 
 def test_high_pressure_design_has_a_mass_ratio_up_to_about_50_percent(ctx):
     # MODELS.md 6.4: "up to 50 % for high pressures"
-    s = tank_sizing(ctx, Design("A316", 1, 5.0, "sphere"))
+    s = design_layout(ctx, Design("A316", 1, 5.0, "sphere"))
     assert 0.3 < s.mass_ratio <= 0.5 and s.max_pressure_mpa > 8
 
 
 def test_tank_mass_is_the_demise_models_mass_times_n(ctx):
     d = Design("Ti-6Al-4V", 3, 1.0, "cylinder")
-    s = tank_sizing(ctx, d)
+    s = design_layout(ctx, d)
     from models.demise.tanks import tank_design_demise
     r = tank_design_demise(2000, ctx.materials[d.material], d.shape, s.outer_radius_m,
                            s.thickness_m, d.tanks)
@@ -387,7 +411,7 @@ def test_infeasible_layout_is_reported_and_never_evaluated(materials, monkeypatc
 
 def test_a_worse_protrusion_has_a_larger_violation(materials):
     ctx = problem_context(_with(DENSE, design_space={"tanks": {"min": 1, "max": 6}}), materials)
-    cv = [tank_sizing(ctx, Design("Al-6061-T6", n, 1.0, "sphere")).layout_violation
+    cv = [design_layout(ctx, Design("Al-6061-T6", n, 1.0, "sphere")).layout_violation
           for n in (1, 3, 6)]
     assert cv[0] == 0.0 < cv[1] < cv[2]
 
@@ -462,7 +486,7 @@ def test_context_is_cached_per_scenario(scenario, materials):
 # ------------------------------------------------------------------------------------------
 # examples
 
-EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[2] / "examples" / "optimisation"
+EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[4] / "examples" / "optimisation"
 
 
 def test_reference_example_is_the_issue_scenario():
@@ -492,9 +516,6 @@ def test_objectives_are_exact_when_the_resolution_is_zero():
 def test_fully_melting_tanks_rank_equal_in_lmf_so_the_thicker_one_dominates():
     # Thin aluminium tanks all melt to a remnant of grams: their exact LMF differ by ~1e-6,
     # below the model's 1e-3 convergence; ranked on that grid the thicker, safer one dominates.
-    from services.optimisation.quality import dominates
-    from services.optimisation.problem import Design, Scenario, evaluate_design
-
     scenario = Scenario()
     thin, thick = (evaluate_design(scenario, None, Design("Al-6061-T6", 3, t, "sphere"))
                    for t in (0.6, 1.5))

@@ -11,10 +11,11 @@ import pytest
 
 from models.materials import material_table
 from services.platform.errors import InputError
-from services.analyses.reentry import ReentryConfig, check_reentry_config, parse_reentry_csv, run_reentry
+from services.analyses.reentry import run_reentry
+from services.analyses.reentry_schema import ReentryConfig, check_reentry_config, parse_reentry_csv
 from services.analyses.reentry_plot import trajectory_png
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "reentry"
+EXAMPLES = Path(__file__).resolve().parents[4] / "examples" / "reentry"
 MATERIALS = material_table()
 REFERENCE = json.loads((EXAMPLES / "reference.json").read_text())
 OUTPUT_FIELDS = {"id", "name", "demised", "demise_altitude_km", "initial_mass_kg",

@@ -1,4 +1,5 @@
-"""Quality measures of a front (MODELS.md 7): services/quality.py. Both objectives maximised."""
+"""Quality measures of a front (MODELS.md 7): services/optimisation/quality.py. Both objectives
+maximised."""
 
 from __future__ import annotations
 
@@ -8,15 +9,18 @@ import random
 import pytest
 
 from services.optimisation.quality import (
-    dominates,
     hypervolume_2d,
     hypervolume_ratio,
     ideal_nadir,
     non_dominated,
     normalise,
     normalised_hypervolume,
-    pareto_front,
 )
+
+
+def dominates(a, b):
+    """The definition: at least as good in both objectives and not equal (maximisation)."""
+    return a[0] >= b[0] and a[1] >= b[1] and tuple(a) != tuple(b)
 
 
 def _brute_force_non_dominated(points):
@@ -24,11 +28,6 @@ def _brute_force_non_dominated(points):
 
 
 # --------------------------------------------------------------------------- non-dominated set
-
-
-def test_dominance_needs_one_strictly_better_objective():
-    assert dominates((1, 1), (1, 0)) and dominates((2, 2), (1, 1))
-    assert not dominates((1, 1), (1, 1)) and not dominates((2, 0), (0, 2))
 
 
 def test_non_dominated_set_of_a_hand_made_case():
@@ -53,18 +52,16 @@ def test_non_dominated_refuses_non_finite_points():
         non_dominated([(0.1, float("nan"))])
 
 
-def test_pareto_front_of_rows_skips_infeasible_designs_and_sorts_by_lmf():
-    rows = [
-        {"id": "a", "feasible": True, "liquid_mass_fraction": 0.8, "probability_of_no_penetration": 0.90},
-        {"id": "b", "feasible": False, "liquid_mass_fraction": None, "probability_of_no_penetration": None},
-        {"id": "c", "feasible": True, "liquid_mass_fraction": 0.2, "probability_of_no_penetration": 0.99},
-        {"id": "d", "feasible": True, "liquid_mass_fraction": 0.1, "probability_of_no_penetration": 0.95},
-        {"id": "e", "feasible": False, "liquid_mass_fraction": 0.9, "probability_of_no_penetration": 0.99},
-        {"id": "f", "feasible": True, "liquid_mass_fraction": 0.8, "probability_of_no_penetration": 0.90},
-    ]
-    assert [r["id"] for r in pareto_front(rows)] == ["c", "a", "f"]
-    assert [r["id"] for r in pareto_front(rows, unique=True)] == ["c", "a"]
-    assert [r["id"] for r in pareto_front(rows, key=lambda r: (r["liquid_mass_fraction"] or 0, 0))] == ["e"]
+def test_the_front_of_rows_skips_infeasible_designs_and_sorts_by_lmf():
+    from services.optimisation.results import front_of
+
+    def row(name, lmf, pnp, violation=0.0):
+        return {"id": name, "liquid_mass_fraction": lmf, "probability_of_no_penetration": pnp,
+                "objectives": [lmf or 0.0, pnp or 0.0], "constraint_violation": violation}
+
+    rows = [row("a", 0.8, 0.90), row("b", None, None, 0.3), row("c", 0.2, 0.99),
+            row("d", 0.1, 0.95), row("e", 0.9, 0.99, 0.1), row("f", 0.8, 0.90)]
+    assert [r["id"] for r in front_of(rows)] == ["c", "a", "f"]  # equal points both kept
 
 
 # --------------------------------------------------------------------------- hypervolume

@@ -16,7 +16,7 @@ from models.survivability.environment import (
     read_user_environment,
 )
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "environment"
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples" / "environment"
 
 
 def test_nasa90_flux_above_1cm_equals_the_published_equation_by_hand():

@@ -11,15 +11,8 @@ from models.constants import R_EARTH
 from models.demise import coefficients as C
 from models.demise import dynamics as D
 from models.demise.integrator import integrate
-from models.demise.objects import (
-    Component,
-    InitialState,
-    Options,
-    Spacecraft,
-    environment,
-    fragment_parameters,
-    tolerance_vector,
-)
+from models.demise.objects import Component, InitialState, Options, Spacecraft
+from models.demise.packing import environment, fragment_parameters, tolerance_vector
 from models.demise.simulation import simulate
 from models.materials import material_table
 

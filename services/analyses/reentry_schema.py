@@ -1,0 +1,348 @@
+"""The demise model's request at the JSON edge, without the model (MODELS.md 3.1-3.2, 3.9).
+
+* :class:`ReentryConfig` - the request body (``demisurv reentry`` input, ``POST
+  /v1/reentry-analyses``): ``initial_state``, ``options``, ``objects``, optional
+  ``lmf_object_ids`` and ``return_trajectories``. Degrees, km and mm only here, named in fields.
+* :func:`parse_reentry_csv` - the tabular form of MODELS.md 3.1 into the same dict.
+* :func:`check_reentry_config` - the rules a schema cannot express, as :class:`InputError`\\ s
+  naming ``("objects", index, field)``.
+
+The object tree: the object with ``parent: null`` is the spacecraft (level 0, its ``mass_kg``
+is the total mass). Its direct children of shape ``flat_plate`` are its external panels
+(level 1); children of a panel are components attached to it; other children of the parent are
+internal components (level 2); their children are sub-components (level 3), released when
+their container has demised. A box parent with ``thickness_mm`` and no flat-plate children gets
+its external wall as six single-wall panels of its material (MODELS.md 6.1's structure).
+
+Only plain descriptions are imported (:mod:`models.demise.objects`, :mod:`models.shapes`), so
+the gateway validates a request without loading the compiled kernels; running it is
+:mod:`services.analyses.reentry`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Mapping
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+from models.demise.coefficients import NAMES
+from models.demise.objects import Component, InitialState, Options
+from models.materials import Material
+from models.shapes import SHAPE_CODES, extents
+from services.platform.errors import InputError
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class InitialStateIn(BaseModel):
+    """Planet-relative initial state (MODELS.md 3.2; defaults: the reference scenario)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    altitude_km: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 120.0
+    velocity_km_s: Annotated[float, Field(gt=0, le=20, allow_inf_nan=False)] = 7.3
+    flight_path_angle_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
+    heading_deg: Finite = -8.0
+    longitude_deg: Finite = 0.0
+    latitude_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
+
+    def to_model(self) -> InitialState:
+        return InitialState(self.altitude_km * 1e3, self.velocity_km_s * 1e3,
+                            math.radians(self.flight_path_angle_deg),
+                            math.radians(self.heading_deg), math.radians(self.longitude_deg),
+                            math.radians(self.latitude_deg))
+
+
+_OPT = Options()
+
+
+class OptionsIn(BaseModel):
+    """Event altitudes and integration settings (MODELS.md 3.2, 3.9)."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    breakup_altitude_km: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 78.0
+    solar_array_separation_altitude_km: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 95.0
+    relative_tolerance: Annotated[float, Field(gt=0, le=1e-3)] = _OPT.relative_tolerance
+    absolute_tolerance: Annotated[float, Field(gt=0, le=1e-2)] = _OPT.absolute_tolerance
+    max_step_s: Annotated[float, Field(gt=0, le=1000)] = _OPT.max_step_s
+    max_time_s: Annotated[float, Field(gt=0, le=1e7)] = _OPT.max_time_s
+    coefficients: dict[str, Finite] = Field(
+        default_factory=dict,
+        description="overrides of models/data/demise_coefficients.json by constant name, "
+                    "e.g. {\"KLETT_B\": 0.2}")
+
+    def to_model(self, record: bool) -> Options:
+        return Options(breakup_altitude_m=self.breakup_altitude_km * 1e3,
+                       solar_array_separation_altitude_m=self.solar_array_separation_altitude_km
+                       * 1e3, relative_tolerance=self.relative_tolerance,
+                       absolute_tolerance=self.absolute_tolerance, max_step_s=self.max_step_s,
+                       max_time_s=self.max_time_s, record_trajectories=record,
+                       coefficients=tuple(sorted(self.coefficients.items())))
+
+
+class ObjectIn(BaseModel):
+    """One row of the configuration (MODELS.md 3.1). Dimensions in m, thickness in mm."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    id: int
+    name: str = ""
+    parent: int | None = None
+    shape: Literal["sphere", "box", "cylinder", "flat_plate"]
+    mass_kg: Finite | None = None
+    length_m: Finite | None = None
+    radius_m: Finite | None = None
+    width_m: Finite | None = None
+    height_m: Finite | None = None
+    thickness_mm: Finite | None = None
+    quantity: Annotated[int, Field(ge=1)] = 1
+    material: str
+    panel_type: Literal["single", "honeycomb"] | None = None
+    solar_array_area_m2: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+
+    def to_component(self, material: Material) -> Component:
+        """This row as a models.demise Component (SI: thickness in m), without its children."""
+        return Component(id=self.id, name=self.name or f"object {self.id}", shape=self.shape,
+                         material=material, radius_m=self.radius_m, length_m=self.length_m,
+                         width_m=self.width_m, height_m=self.height_m,
+                         thickness_m=None if self.thickness_mm is None else self.thickness_mm * 1e-3,
+                         mass_kg=self.mass_kg, quantity=self.quantity)
+
+
+class ReentryConfig(BaseModel):
+    """A destructive re-entry analysis: initial state, options and the object tree."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    initial_state: InitialStateIn = Field(default_factory=InitialStateIn)
+    options: OptionsIn = Field(default_factory=OptionsIn)
+    objects: Annotated[list[ObjectIn], Field(min_length=1)]
+    lmf_object_ids: list[int | str] | None = None
+    return_trajectories: bool = False
+
+
+# --------------------------------------------------------------------------------------------
+# CSV
+
+#: CSV columns (header names are matched case-insensitively, ignoring a unit in parentheses):
+#: ID, Name, Parent, Shape, Mass (kg), Length (m), Radius (m), Width (m), Height (m), Quantity,
+#: Material, Thickness (mm); optional: Panel type, Solar array area (m2). Empty cells and "-"
+#: are "not given"; lines starting with "#" are comments.
+CSV_COLUMNS = {
+    "id": "id", "name": "name", "parent": "parent", "shape": "shape", "mass": "mass_kg",
+    "length": "length_m", "radius": "radius_m", "width": "width_m", "height": "height_m",
+    "quantity": "quantity", "material": "material", "thickness": "thickness_mm",
+    "panel type": "panel_type", "solar array area": "solar_array_area_m2",
+}
+_REQUIRED_CSV = ("id", "shape", "material")
+_FLOAT_FIELDS = {"mass_kg", "length_m", "radius_m", "width_m", "height_m", "thickness_mm",
+                 "solar_array_area_m2"}
+
+
+def _column_key(header: str) -> str:
+    return header.split("(")[0].strip().lower().replace("_", " ")
+
+
+def parse_reentry_csv(text: str, settings: Mapping[str, Any] | None = None) -> dict:
+    """The CSV form of MODELS.md 3.1 as a :class:`ReentryConfig` dict.
+
+    ``settings`` (optional, e.g. a JSON side file) supplies ``initial_state``, ``options``,
+    ``lmf_object_ids`` and ``return_trajectories``; without it the defaults of MODELS.md 3.2
+    apply. Errors name the file's line number and the column: ``("row", 4, "Mass")``.
+    """
+    lines = [line for line in text.splitlines() if line.strip()
+             and not line.lstrip().startswith("#")]
+    if not lines:
+        raise InputError("empty CSV: expected a header and at least one row", loc=("row", 1))
+    reader = csv.reader(io.StringIO("\n".join(lines)))
+    header = next(reader)
+    columns = []
+    for name in header:
+        key = _column_key(name)
+        if key not in CSV_COLUMNS:
+            raise InputError(f"unknown column {name.strip()!r}; expected "
+                             f"{', '.join(k.title() for k in CSV_COLUMNS)}", loc=("row", 1, name))
+        columns.append((name.strip(), CSV_COLUMNS[key]))
+    missing = [k for k in _REQUIRED_CSV if CSV_COLUMNS[k] not in {f for _, f in columns}]
+    if missing:
+        raise InputError(f"missing column(s) {', '.join(m.title() for m in missing)}",
+                         loc=("row", 1))
+    # physical line numbers, counting comments and blank lines
+    numbers = [i + 1 for i, line in enumerate(text.splitlines()) if line.strip()
+               and not line.lstrip().startswith("#")]
+    errors = []
+    objects = []
+    for row_index, row in enumerate(reader, start=1):
+        line_no = numbers[row_index]
+        if len(row) > len(columns):
+            errors.append((("row", line_no), f"{len(row)} cells for {len(columns)} columns"))
+            continue
+        obj: dict[str, Any] = {}
+        for (title, field), cell in zip(columns, row):
+            cell = cell.strip()
+            if cell in ("", "-"):
+                continue
+            try:
+                if field in ("id", "parent", "quantity"):
+                    value = float(cell)
+                    if value != int(value):
+                        raise ValueError
+                    obj[field] = int(value)
+                elif field in _FLOAT_FIELDS:
+                    value = float(cell)
+                    if not math.isfinite(value):
+                        raise ValueError
+                    obj[field] = value
+                elif field == "shape":
+                    obj[field] = cell.lower().replace(" ", "_")
+                else:
+                    obj[field] = cell
+            except ValueError:
+                kind = "an integer" if field in ("id", "parent", "quantity") else "a number"
+                errors.append((("row", line_no, title), f"{cell!r} is not {kind}"))
+        for key in _REQUIRED_CSV:
+            field = CSV_COLUMNS[key]
+            title = next(t for t, f in columns if f == field)
+            if field not in obj:
+                errors.append((("row", line_no, title), "required"))
+        if obj.get("shape") is not None and obj["shape"] not in SHAPE_CODES:
+            title = next(t for t, f in columns if f == "shape")
+            errors.append((("row", line_no, title),
+                           f"unknown shape {obj['shape']!r}; one of {', '.join(SHAPE_CODES)}"))
+        obj.setdefault("name", f"object {obj.get('id', row_index)}")
+        objects.append(obj)
+    if errors:
+        raise InputError(errors)
+    doc: dict[str, Any] = {"objects": objects}
+    for key in ("initial_state", "options", "lmf_object_ids", "return_trajectories"):
+        if settings and key in settings:
+            doc[key] = settings[key]
+    unknown = set(settings or {}) - {"initial_state", "options", "lmf_object_ids",
+                                     "return_trajectories"}
+    if unknown:
+        raise InputError(f"unknown settings field(s) {sorted(unknown)}", loc=("settings",))
+    return doc
+
+
+# --------------------------------------------------------------------------------------------
+# semantic checks
+
+_DIMENSIONS = ("radius_m", "length_m", "width_m", "height_m", "thickness_mm", "mass_kg")
+_REQUIRED_DIMS = {"sphere": ("radius_m",), "cylinder": ("radius_m",),
+                  "box": ("length_m", "width_m", "height_m"),
+                  "flat_plate": ("length_m", "width_m", "thickness_mm")}
+
+
+def check_reentry_config(config: ReentryConfig, materials: Mapping[str, Material]) -> None:
+    """Raise :class:`InputError` listing every rule the configuration breaks (module doc)."""
+    errors: list[tuple[tuple, str]] = []
+    objs = config.objects
+    index_of: dict[int, int] = {}
+    for i, o in enumerate(objs):
+        if o.id in index_of:
+            errors.append((("objects", i, "id"), f"duplicate id {o.id} (also objects[{index_of[o.id]}])"))
+        else:
+            index_of[o.id] = i
+    roots = [i for i, o in enumerate(objs) if o.parent is None]
+    if len(roots) != 1:
+        where = roots[1] if len(roots) > 1 else 0
+        errors.append((("objects", where, "parent"),
+                       f"exactly one object must have parent null (the spacecraft); found "
+                       f"{len(roots)}"))
+    for i, o in enumerate(objs):
+        if o.parent is not None and o.parent not in index_of:
+            errors.append((("objects", i, "parent"), f"unknown parent {o.parent}"))
+        if o.material not in materials:
+            errors.append((("objects", i, "material"), f"unknown material {o.material!r}"))
+        for f in _DIMENSIONS:
+            v = getattr(o, f)
+            if v is not None and v <= 0:
+                errors.append((("objects", i, f), "must be positive"))
+        for f in _REQUIRED_DIMS[o.shape]:
+            if getattr(o, f) is None:
+                errors.append((("objects", i, f), f"required for a {o.shape}"))
+        if (o.thickness_mm is not None and o.radius_m is not None and o.radius_m > 0
+                and o.thickness_mm * 1e-3 >= o.radius_m):
+            errors.append((("objects", i, "thickness_mm"), "must be smaller than the radius"))
+        if (o.thickness_mm is not None and o.shape == "box" and None not in
+                (o.length_m, o.width_m, o.height_m) and
+                2 * o.thickness_mm * 1e-3 >= min(o.length_m, o.width_m, o.height_m)):
+            errors.append((("objects", i, "thickness_mm"), "must be less than half the smallest edge"))
+        if o.parent is None and o.mass_kg is None:
+            errors.append((("objects", i, "mass_kg"), "required for the spacecraft (total mass)"))
+        if o.parent is None and o.quantity != 1:
+            errors.append((("objects", i, "quantity"), "the spacecraft has quantity 1"))
+        if o.solar_array_area_m2 and o.parent is not None:
+            errors.append((("objects", i, "solar_array_area_m2"), "only the spacecraft has solar arrays"))
+    # cycles (an object that is its own ancestor)
+    for i, o in enumerate(objs):
+        seen, cur = {o.id}, o.parent
+        while cur is not None and cur in index_of:
+            if cur in seen:
+                errors.append((("objects", i, "parent"), "cycle in the parent chain"))
+                break
+            seen.add(cur)
+            cur = objs[index_of[cur]].parent
+    for k, ident in enumerate(config.lmf_object_ids or []):
+        if ident not in index_of and not isinstance(ident, str):
+            errors.append((("lmf_object_ids", k), f"unknown object id {ident}"))
+    opt, ini = config.options, config.initial_state
+    if opt.breakup_altitude_km >= ini.altitude_km:
+        errors.append((("options", "breakup_altitude_km"), "must be below the initial altitude"))
+    for name in opt.coefficients:
+        if name not in NAMES:
+            errors.append((("options", "coefficients", name), "unknown coefficient name"))
+    if errors:
+        raise InputError(errors)
+    # geometry- and mass-dependent rules, on well-formed objects only
+    comps = {o.id: o.to_component(materials[o.material]) for o in objs}
+    children: dict[int, list[int]] = {}
+    for o in objs:
+        if o.parent is not None:
+            children.setdefault(o.parent, []).append(o.id)
+    for oid, kids in children.items():
+        comps[oid].children = [comps[k] for k in kids]
+    root = objs[roots[0]]
+    for i, o in enumerate(objs):
+        comp = comps[o.id]
+        try:
+            own = comp.own_mass()
+        except (TypeError, ValueError):
+            continue
+        if o.parent is None:
+            if o.thickness_mm is not None and o.shape != "box":
+                errors.append((("objects", i, "thickness_mm"),
+                               "an external wall is generated for a box spacecraft only"))
+            continue
+        parent = objs[index_of[o.parent]]
+        pcomp = comps[parent.id]
+        # a component attached to a panel sits inside the spacecraft
+        container = root if (parent.parent == root.id and parent.shape == "flat_plate") else parent
+        ccomp = comps[container.id]
+        limit = ccomp.own_mass() if container.parent is not None else float(root.mass_kg)
+        if own + comp.carried_mass() > limit:
+            errors.append((("objects", i, "mass_kg"),
+                           f"{own + comp.carried_mass():.6g} kg is heavier than its parent "
+                           f"{container.id} ({limit:.6g} kg)"))
+        if o.shape == "flat_plate" and parent.parent is None:
+            inner = extents(ccomp.shape_code, *ccomp.dims())[:2]
+            mine = sorted((o.length_m, o.width_m), reverse=True)
+            fits = mine[0] <= inner[0] * (1 + 1e-9) and mine[1] <= inner[1] * (1 + 1e-9)
+        else:
+            inner = extents(ccomp.shape_code, *ccomp.dims())
+            mine = extents(comp.shape_code, *comp.dims())
+            fits = all(m <= p * (1 + 1e-9) for m, p in zip(mine, inner))
+        if not fits:
+            field = "radius_m" if o.shape in ("sphere", "cylinder") else "length_m"
+            errors.append((("objects", i, field),
+                           f"does not fit inside its parent {container.id} (extents "
+                           f"{', '.join(f'{m:.4g}' for m in mine)} m vs "
+                           f"{', '.join(f'{p:.4g}' for p in inner)} m)"))
+        del pcomp
+    if errors:
+        raise InputError(errors)

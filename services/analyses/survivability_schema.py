@@ -1,0 +1,254 @@
+"""The survivability model's requests at the JSON edge, without running it (MODELS.md
+section 4).
+
+* :class:`SurvivabilityRequest` (``demisurv survivability``, ``POST
+  /v1/survivability-analyses``): the structure and its wall, the internal components, the
+  orbit, the mission duration, the debris/meteoroid environment and the model options;
+  :func:`check_survivability_request` - the rules a schema cannot express, as
+  :class:`InputError`\\ s naming the field;
+* :data:`BleRequest` (``demisurv ble``): one ballistic-limit equation of MODELS.md 4.2 and its
+  wall, tagged by ``equation``.
+
+:func:`structure_size` and :func:`model_components` turn a request into the models'
+structure size and :class:`models.survivability.geometry.Component`\\ s, checking what they
+need; running the model is :mod:`services.analyses.survivability`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal, Union
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from models.materials import Material
+from models.survivability.geometry import Component, components_overlap
+from models.survivability.penetration import ALPHA_MAX_DEG
+from services.platform.errors import InputError, register_union_tags
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# ------------------------------------------------------------------------------------------
+# demisurv ble
+
+
+class _Plate(_Model):
+    thickness_cm: float = Field(gt=0)
+    density_g_cm3: float = Field(gt=0)
+
+
+class _RearWall(_Plate):
+    yield_strength_ksi: float = Field(gt=0)
+
+
+class _SingleRearWall(_Plate):
+    brinell_hardness: float = Field(gt=0)
+    speed_of_sound_km_s: float = Field(gt=0)
+
+
+class _BleCommon(_Model):
+    velocity_km_s: float = Field(gt=0)
+    impact_angle_deg: float = Field(ge=0, lt=90)
+    projectile_density_g_cm3: float = Field(gt=0)
+
+
+class TripleWallBle(_BleCommon):
+    equation: Literal["srl_triple_wall"]
+    outer_bumper: _Plate
+    inner_bumper: _Plate
+    rear_wall: _RearWall
+    spacing_1_cm: float = Field(gt=0)
+    spacing_2_cm: float = Field(gt=0)
+    mli_areal_density_g_cm2: float = Field(default=0.0, ge=0)
+
+
+class DoubleWallBle(_BleCommon):
+    equation: Literal["srl_double_wall"]
+    bumper: _Plate
+    rear_wall: _RearWall
+    spacing_cm: float = Field(gt=0)
+    mli_areal_density_g_cm2: float = Field(default=0.0, ge=0)
+
+
+class SingleWallBle(_BleCommon):
+    equation: Literal["single_wall"]
+    rear_wall: _SingleRearWall
+    damage: Literal["perforation", "detached_spall", "incipient_spall"] = "perforation"
+
+
+register_union_tags("srl_triple_wall", "srl_double_wall", "single_wall")
+BleRequest = Annotated[Union[TripleWallBle, DoubleWallBle, SingleWallBle], Field(discriminator="equation")]
+
+
+# ------------------------------------------------------------------------------------------
+# demisurv survivability
+
+
+class WallSpec(_Model):
+    type: Literal["single", "honeycomb"] = "single"
+    material: str = "Al-6061-T6"
+    thickness_mm: float = Field(default=3.0, gt=0, description="single wall, or each face sheet")
+    core_depth_mm: float = Field(default=0.0, ge=0, description="honeycomb core depth")
+
+
+class StructureSpec(_Model):
+    shape: Literal["cube", "box"] = "cube"
+    side_m: float | None = Field(default=None, gt=0)
+    size_m: tuple[float, float, float] | None = None
+    wall: WallSpec = WallSpec()
+
+
+class ComponentSpec(_Model):
+    id: str | None = None
+    name: str = ""
+    shape: Literal["sphere", "cylinder", "box"]
+    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    radius_m: float | None = Field(default=None, gt=0)
+    length_m: float | None = Field(default=None, gt=0)
+    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    size_m: tuple[float, float, float] | None = None
+    material: str
+    thickness_mm: float = Field(gt=0)
+
+
+class OrbitSpec(_Model):
+    altitude_km: float = Field(gt=100, le=2000)
+    inclination_deg: float = Field(ge=0, le=180)
+
+
+class UserElement(_Model):
+    population: str
+    azimuth_deg: float
+    elevation_deg: float = Field(ge=-90, le=90)
+    speed_km_s: float = Field(gt=0)
+    flux_m2_yr: float = Field(ge=0)
+    diameter_mm: float = Field(default=0.0, ge=0)
+    density_g_cm3: float | None = Field(default=None, gt=0)
+
+
+class UserCurve(_Model):
+    diameter_mm: list[float]
+    flux_m2_yr: list[float]
+
+
+class InclinationDistribution(_Model):
+    inclination_deg: list[float]
+    weight: list[float]
+
+
+class EnvironmentSpec(_Model):
+    model: Literal["builtin", "user"] = "builtin"
+    debris: bool = True
+    meteoroids: bool = True
+    year: float | None = Field(default=None, ge=1988, le=2100)
+    solar_flux_sfu: float | None = Field(default=None, gt=0)
+    debris_inclination_distribution: InclinationDistribution | None = None
+    n_azimuth_debris: int = Field(default=36, ge=4, le=360)
+    n_azimuth_meteoroid: int = Field(default=8, ge=4, le=72)
+    n_elevation_meteoroid: int = Field(default=6, ge=2, le=36)
+    n_speed_meteoroid: int = Field(default=3, ge=1, le=20)
+    elements: list[UserElement] | None = None
+    cumulative_flux: dict[str, UserCurve] | None = None
+
+
+class OptionsSpec(_Model):
+    formulation: Literal["poisson", "trisolini2018"] = "poisson"
+    d_p_max_mm: float = Field(default=10.0, gt=0)
+    alpha_max_deg: float = Field(default=ALPHA_MAX_DEG, gt=0, lt=90)
+    cf_ball_method: Literal["circle", "polygon"] = "polygon"
+    include_elements: bool = False
+
+
+class SurvivabilityRequest(_Model):
+    structure: StructureSpec
+    components: list[ComponentSpec] = []
+    orbit: OrbitSpec
+    mission_years: float = Field(gt=0, le=100)
+    environment: EnvironmentSpec = EnvironmentSpec()
+    options: OptionsSpec = OptionsSpec()
+
+
+def structure_size(req: SurvivabilityRequest) -> np.ndarray:
+    """Outer edges (m) of the structure: the cube's side three times, or the box's size."""
+    st = req.structure
+    if st.shape == "cube":
+        if st.side_m is None:
+            raise InputError("a cube needs side_m", loc=("structure", "side_m"))
+        return np.full(3, st.side_m)
+    if st.size_m is None:
+        raise InputError("a box needs size_m", loc=("structure", "size_m"))
+    return np.asarray(st.size_m, dtype=float)
+
+
+def _material(materials, name, loc) -> Material:
+    if name not in materials:
+        raise InputError(f"unknown material {name!r}", loc=loc)
+    return materials[name]
+
+
+def model_components(req: SurvivabilityRequest, materials) -> list[Component]:
+    """The request's components as models.survivability Components (SI), each checked for
+    its material and the dimensions of its shape."""
+    out = []
+    for k, c in enumerate(req.components):
+        loc = ("components", k)
+        mat = _material(materials, c.material, loc + ("material",))
+        if c.shape in ("sphere", "cylinder") and c.radius_m is None:
+            raise InputError(f"a {c.shape} needs radius_m", loc=loc + ("radius_m",))
+        if c.shape == "cylinder" and c.length_m is None:
+            raise InputError("a cylinder needs length_m", loc=loc + ("length_m",))
+        if c.shape == "box" and c.size_m is None:
+            raise InputError("a box needs size_m", loc=loc + ("size_m",))
+        if c.shape == "cylinder" and np.linalg.norm(c.axis) == 0:
+            raise InputError("axis must not be zero", loc=loc + ("axis",))
+        out.append(Component(c.id or str(k), c.name or f"component {k}", c.shape, c.position_m, mat,
+                             c.thickness_mm / 1e3, radius_m=c.radius_m or 0.0, length_m=c.length_m or 0.0,
+                             axis=c.axis if c.shape == "cylinder" else None, size_m=c.size_m))
+    return out
+
+
+def check_survivability_request(req: SurvivabilityRequest, materials: dict[str, Material]) -> None:
+    """Semantic checks; raises InputError naming the field."""
+    size = structure_size(req)
+    wall = req.structure.wall
+    wall_mat = _material(materials, wall.material, ("structure", "wall", "material"))
+    if wall.type == "single" and wall_mat.brinell_hardness is None:
+        raise InputError(f"material {wall.material!r} has no Brinell hardness, needed by the single-wall equation",
+                         loc=("structure", "wall", "material"))
+    if wall.type == "honeycomb" and wall.core_depth_mm <= 0:
+        raise InputError("a honeycomb wall needs core_depth_mm > 0", loc=("structure", "wall", "core_depth_mm"))
+    comps = model_components(req, materials)
+    depth = (wall.thickness_mm * (2 if wall.type == "honeycomb" else 1) + wall.core_depth_mm) / 1e3
+    for k, c in enumerate(comps):
+        for axis in range(3):
+            n = np.eye(3)[axis]
+            if abs(float(c.centre @ n)) + c.extent_along(n) > size[axis] / 2 - depth + 1e-12:
+                raise InputError("component lies outside the structure (behind the wall)",
+                                 loc=("components", k, "position_m"))
+    ids = [c.id for c in comps]
+    for k, c in enumerate(comps):
+        if ids.count(c.id) > 1:
+            raise InputError(f"duplicate component id {c.id!r}", loc=("components", k, "id"))
+        for kk in range(k):
+            if components_overlap(c, comps[kk]):
+                raise InputError(f"component overlaps components[{kk}]", loc=("components", k, "position_m"))
+    env = req.environment
+    if env.model == "user":
+        if not env.elements:
+            raise InputError("a user environment needs elements", loc=("environment", "elements"))
+        if not env.cumulative_flux:
+            raise InputError("a user environment needs cumulative_flux", loc=("environment", "cumulative_flux"))
+        for i, e in enumerate(env.elements):
+            if e.population not in env.cumulative_flux:
+                raise InputError(f"population {e.population!r} has no cumulative flux curve",
+                                 loc=("environment", "elements", i, "population"))
+        for name, curve in env.cumulative_flux.items():
+            d, f = np.asarray(curve.diameter_mm), np.asarray(curve.flux_m2_yr)
+            if d.size < 2 or d.size != f.size or np.any(np.diff(d) <= 0) or np.any(d <= 0) \
+                    or np.any(np.diff(f) > 0) or np.any(f < 0):
+                raise InputError("needs >= 2 points, diameters increasing and positive, flux non-increasing",
+                                 loc=("environment", "cumulative_flux", name))
+

@@ -1,0 +1,87 @@
+"""The design cache (``design_evaluations``): each design's demise and survivability halves
+and their scores, keyed by (scenario key, design key), shared by every job of the scenario
+(SERVICE.md 4: a design evaluated before is not evaluated again)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+from sqlalchemy import Connection, String, bindparam, func, select, true
+from sqlalchemy.dialects import postgresql, sqlite
+
+from services.platform.orm import DesignEvaluation, utcnow
+
+_cache = DesignEvaluation.__table__
+
+
+def _keyed(*columns) -> dict[str, Any]:
+    """A design-cache lookup by a list of design keys, per dialect. On PostgreSQL one index
+    probe per key (a LATERAL join over the array of keys): ``design_key = ANY(keys)`` is
+    planned as a scan of every row of the scenario (1.5 ms per thousand cached designs, and
+    10 ms as the prepared statement's generic plan); the probes take under 1 ms for 80 keys
+    whatever the cache holds. Elsewhere an expanding IN."""
+    keys = func.unnest(bindparam("p_keys", type_=postgresql.ARRAY(String))).table_valued(
+        "design_key").render_derived(name="keys")
+    row = (select(*columns)
+           .where(_cache.c.scenario_key == bindparam("p_scenario_key"),
+                  _cache.c.design_key == keys.c.design_key)
+           .limit(1).lateral("cached"))
+    return {"postgresql": select(*row.c).select_from(keys).join(row, true()),
+            "default": select(*columns).where(
+                _cache.c.scenario_key == bindparam("p_scenario_key"),
+                _cache.c.design_key.in_(bindparam("p_keys", expanding=True)))}
+
+
+_HALVES = _keyed(_cache.c.design_key, _cache.c.demise, _cache.c.survivability)
+_SCORES = _keyed(_cache.c.design_key, _cache.c.demise.is_not(None).label("demise"),
+                 _cache.c.survivability.is_not(None).label("survivability"),
+                 _cache.c.liquid_mass_fraction, _cache.c.constraint_violation,
+                 _cache.c.probability_of_no_penetration)
+
+
+def _by_key(connection: Connection, statements: dict, scenario_key: str, keys: Iterable[str]):
+    statement = statements.get(connection.dialect.name, statements["default"])
+    keys = sorted(set(keys))
+    for start in range(0, len(keys), 500):
+        yield from connection.execute(statement, {"p_scenario_key": scenario_key,
+                                                  "p_keys": keys[start:start + 500]})
+
+
+def scores(connection: Connection, scenario_key: str, keys: Iterable[str]) -> dict[str, Any]:
+    """Per design key: which halves the cache holds (``.demise``, ``.survivability``) and
+    their scores (``.liquid_mass_fraction``, ``.constraint_violation``,
+    ``.probability_of_no_penetration``), without loading the halves."""
+    return {row.design_key: row for row in _by_key(connection, _SCORES, scenario_key, keys)}
+
+
+def halves(connection: Connection, scenario_key: str,
+           keys: Iterable[str]) -> dict[str, tuple[dict | None, dict | None]]:
+    """The cached (demise, survivability) halves, per design key."""
+    return {key: (d, s) for key, d, s in _by_key(connection, _HALVES, scenario_key, keys)}
+
+
+def store_halves(connection: Connection, scenario_key: str, half: str,
+                  values: list[tuple[str, dict, dict]]) -> None:
+    """One multi-row upsert of one half of several designs with its scores, ``(design key,
+    half, scores)`` (keys sorted: concurrent writers lock rows in the same order)."""
+    if not values:
+        return
+    dialect = connection.dialect.name
+    upsert = postgresql.insert if dialect == "postgresql" else sqlite.insert
+    now = utcnow()
+    statement = upsert(DesignEvaluation).values([
+        {"scenario_key": scenario_key, "design_key": key, "created_at": now, half: value} | scored
+        for key, value, scored in sorted(values, key=lambda row: row[0])])
+    columns = [half, *values[0][2]]
+    connection.execute(statement.on_conflict_do_update(
+        index_elements=["scenario_key", "design_key"],
+        set_={c: statement.excluded[c] for c in columns}))
+
+
+def score_of(half: str, columns: Mapping[str, Any]) -> list | float | None:
+    """A half's score as the tasks report it, from its design-cache columns (a cache row, or
+    what the evaluation computed): [LMF, violation] for the demise half, PNP for the other."""
+    if half == "demise":
+        return [columns["liquid_mass_fraction"], columns["constraint_violation"]]
+    return columns["probability_of_no_penetration"]

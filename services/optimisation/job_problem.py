@@ -1,0 +1,73 @@
+"""A job's problem: its scenario, materials, cache key, variable bounds and optimiser settings,
+built once per process and job (the orchestrator's steps and the evaluation tasks share it)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+from sqlalchemy.orm import Session
+
+from services.optimisation import optimiser, problem
+from services.optimisation.design import Design, decoder, variable_bounds
+from services.optimisation.job_input import KIND_DESIGN_SWEEP
+from services.optimisation.scenario import Scenario, scenario_key
+from services.platform.cache import LRUCache
+from services.platform.materials import materials as material_database
+from services.platform.orm import Job
+from services.platform.settings import Settings
+
+
+class JobProblem:
+    """Everything a step or a task needs about a job's scenario, built once per call."""
+
+    def __init__(self, job: Job, session: Session, settings: Settings):
+        self.kind = job.kind
+        document = job.input
+        self.sweep_points = document.get("thickness_points") if job.kind == KIND_DESIGN_SWEEP else None
+        self.scenario = Scenario.model_validate(document["scenario"])
+        self.materials = material_database(session, settings)
+        self.key = scenario_key(self.scenario, self.materials)
+        self.bounds = optimiser.Bounds(*variable_bounds(self.scenario))
+        self.settings = optimiser_settings(self.scenario)
+        self._decode = decoder(self.scenario)
+        self._context = None
+
+    @property
+    def context(self) -> problem.ProblemContext:
+        if self._context is None:
+            self._context = problem.problem_context(self.scenario, self.materials)
+        return self._context
+
+    @property
+    def last_generation(self) -> int:
+        """Index of the last record that evaluates candidates (the final record is one more):
+        ``generations`` counts evaluated populations, the initial one included."""
+        return 0 if self.kind == KIND_DESIGN_SWEEP else self.settings.generations - 1
+
+    def designs(self, genes: Iterable[list[float]]) -> list[Design]:
+        return [self._decode(g) for g in genes]
+
+
+_problems: LRUCache[JobProblem] = LRUCache(16)
+
+
+def job_problem(session: Session, settings: Settings, job: Job | str) -> JobProblem:
+    """The job's problem (given the job or its id), built once per process: a job's input never
+    changes, and its materials are those of its first task (a material redefined mid-job does
+    not split it)."""
+    job_id = job if isinstance(job, str) else job.id
+
+    def build() -> JobProblem:
+        row = session.get(Job, job_id) if isinstance(job, str) else job
+        return JobProblem(row, session, settings)
+
+    return _problems.get_or_build(job_id, build)
+
+
+def optimiser_settings(scenario: Scenario) -> optimiser.OptimiserSettings:
+    o = scenario.optimiser
+    return optimiser.OptimiserSettings(
+        population=o.population, generations=o.generations,
+        crossover_probability=o.crossover_probability,
+        mutation_probability=o.mutation_probability, eta_crossover=o.eta_crossover,
+        eta_mutation=o.eta_mutation, seed=o.seed)

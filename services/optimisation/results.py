@@ -1,0 +1,68 @@
+"""What a finished optimisation reports: the front, its hypervolume, its CSV, the history.
+Imports no model kernel and no optimiser: the gateway serves these."""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Iterable
+from typing import Any
+
+from sqlalchemy import select
+from sqlalchemy.orm import Session
+
+from services.optimisation import quality
+from services.optimisation.design import decoder
+from services.optimisation.scenario import Scenario
+from services.platform.orm import Job, OptimisationGeneration
+
+
+def front_of(rows: list[dict]) -> list[dict]:
+    """The feasible non-dominated rows, by increasing LMF."""
+    feasible = [r for r in rows if r["constraint_violation"] == 0]
+    indices = quality.non_dominated([r["objectives"] for r in feasible])
+    return sorted((feasible[i] for i in indices), key=lambda r: r["liquid_mass_fraction"])
+
+
+FRONT_COLUMNS = ("material", "tanks", "thickness_mm", "shape", "liquid_mass_fraction",
+                 "probability_of_no_penetration", "tank_mass_kg", "propellant_mass_kg",
+                 "mass_ratio", "max_pressure_mpa", "impact_energy_j", "casualty_area_m2")
+
+
+def front_csv(front: list[dict]) -> str:
+    out = io.StringIO()
+    writer = csv.DictWriter(out, FRONT_COLUMNS, extrasaction="ignore")
+    writer.writeheader()
+    writer.writerows(front)
+    return out.getvalue()
+
+
+def hypervolume_of(fitness: Iterable[list[float]]) -> float:
+    """Hypervolume of the feasible designs' (LMF, PNP) in the unit square: both objectives lie
+    in [0, 1], so the ideal is (1, 1), the nadir (0, 0) and the reference point, 10 % of the
+    range below the nadir (MODELS.md 7), (-0.1, -0.1)."""
+    points = [f[:2] for f in fitness if f[2] == 0]
+    if not points:
+        return 0.0
+    front = [points[i] for i in quality.non_dominated(points)]
+    return quality.normalised_hypervolume(front, ideal=(1.0, 1.0), nadir=(0.0, 0.0))
+
+
+def generations(session: Session, job: Job) -> list[dict[str, Any]]:
+    """The job's history: per generation its status, hypervolume, counts and population with
+    each design's objectives and constraint violation."""
+    decode = decoder(Scenario.model_validate(job.input["scenario"]))
+    out = []
+    for record in session.scalars(select(OptimisationGeneration).where(
+            OptimisationGeneration.job_id == job.id).order_by(OptimisationGeneration.generation)):
+        genes = record.population if record.population_fitness is not None else []
+        fitness = record.population_fitness or []
+        out.append({
+            "generation": record.generation, "status": record.status,
+            "hypervolume": record.hypervolume, "stats": record.stats,
+            "created_at": record.created_at.isoformat(),
+            "evaluated_at": record.evaluated_at.isoformat() if record.evaluated_at else None,
+            "population": [d.to_dict() | {"objectives": f[:2], "constraint_violation": f[2]}
+                           for d, f in zip(map(decode, genes), fitness)],
+        })
+    return out

@@ -1,0 +1,349 @@
+"""The scenario of a tank design problem (MODELS.md section 6.1): its schema, its cache key
+and the checks a schema cannot express. Imports no model kernel: the gateway validates with it.
+
+Scenario (:class:`Scenario`, pydantic, ``extra="forbid"``, every field defaulted as MODELS.md 6)::
+
+    {"spacecraft": {"mass_kg": 2000, "density_kg_m3": 100,
+                    "wall": {"material": "Al-6061-T6", "thickness_mm": 3, "type": "single"}},
+     "orbit": {"altitude_km": 800, "inclination_deg": 98},
+     "mission": {"lifetime_years": 10, ...every constant of services.analyses.mission.MissionConstants},
+     "design_space": {"materials": ["Al-6061-T6", "Ti-6Al-4V", "A316"],
+                      "tanks": {"min": 1, "max": 3}, "thickness_mm": {"min": 0.5, "max": 5},
+                      "shapes": ["sphere", "cylinder"]},
+     "optimiser": {"population": 80, "generations": 60, "crossover_probability": 0.9,
+                   "mutation_probability": 0.05, "seed": 1, "eta_crossover": 20,
+                   "eta_mutation": 20},
+     "reentry": {"initial_state": {MODELS.md 3.2 defaults, services.analyses.reentry_schema.InitialStateIn},
+                 "breakup_altitude_km": 78},
+     "environment": {services.analyses.survivability_schema.EnvironmentSpec: "model": "builtin", ...},
+     "placement": {"plane": "xy", "k2": 1.2},
+     "sizing": {"safety_factor": 1.5},
+     "constraints": {"min_pressure_mpa": null, "max_mass_ratio": null,
+                     "max_impact_energy_j": null},
+     "survivability": {"formulation": "poisson", "d_p_max_mm": 10, "alpha_max_deg": 63.15,
+                       "cf_ball_method": "circle"},
+     "objectives": {"lmf_resolution": 0.001, "pnp_resolution": 0}}
+
+``objectives`` (:class:`ObjectivesSpec`): the grid on which LMF and PNP are compared when
+designs are ranked (LMF on the 1e-3 of the demise model's convergence by default); the reported
+values are exact.
+
+Field rules enforced by pydantic (error on the field): a range with ``min > max``; the thickness
+range must also be non-empty (``min < max``: DEAP's bounded polynomial mutation divides by the
+range); ``population`` >= 4 **and a multiple of 4** (DEAP's ``selTournamentDCD(pop, len(pop))``
+raises otherwise); ``generations`` >= 1; ``tanks.max`` <= 6; thickness > 0; materials and shapes
+non-empty and unique; ``placement.k2`` >= 1 (adjacent tanks never overlap). Rules needing the
+material table or the sizing are in :func:`check_scenario` (raises ``InputError`` naming the
+field): unknown material (``design_space.materials[i]``, ``spacecraft.wall.material``), a wall
+material without Brinell hardness (single-wall BLE), a wall thicker than half the cube, a
+break-up altitude not below the initial altitude, a user environment without its curves
+(``environment.*``), and a design space in which **no** tank count and shape fits inside the
+structure even at the minimum thickness (``design_space.tanks``).
+
+The optimiser block is only carried (the optimiser consumes it). The ``optimiser`` and
+``design_space`` blocks do not change the evaluation of a given design and are left out of
+:func:`scenario_key` (the design cache key).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from models.materials import Material, material_table
+from models.mission import cube_side_m, mission_budget
+from models.survivability.penetration import ALPHA_MAX_DEG, D_P_MAX_M
+from models.tanks import (K2_POLYGON, MAX_TANKS, SAFETY_FACTOR, SHAPES, layout_violation,
+                          tank_outer_radius, tank_positions)
+from services.analyses.mission import MAX_ALTITUDE_KM, MIN_ALTITUDE_KM, MissionConstants
+from services.analyses.reentry_schema import InitialStateIn
+from services.analyses.survivability_schema import (
+    EnvironmentSpec,
+    OrbitSpec,
+    StructureSpec,
+    SurvivabilityRequest,
+    WallSpec,
+    check_survivability_request,
+)
+from services.platform.errors import InputError
+
+#: Bump when the evaluation of a design changes (model or formula): part of scenario_key, so
+#: cached designs of an older problem are not reused.
+PROBLEM_VERSION = 2  # 2: the design cache stores the halves' scores
+
+DEFAULT_MATERIALS = ("Al-6061-T6", "Ti-6Al-4V", "A316")
+
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
+
+
+class StrictModel(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# ------------------------------------------------------------------------------------------
+# scenario
+
+
+class TankWall(StrictModel):
+    """The spacecraft's external wall (MODELS.md 6.1). Only a single wall: the demise model's
+    fast tank entry builds single-wall panels (``wall_panels``)."""
+
+    material: str = "Al-6061-T6"
+    thickness_mm: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] = 3.0
+    type: Literal["single"] = "single"
+
+
+class SpacecraftSpec(StrictModel):
+    mass_kg: Annotated[float, Field(gt=0, le=1e5, allow_inf_nan=False)] = 2000.0
+    density_kg_m3: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] = 100.0
+    wall: TankWall = TankWall()
+
+    @property
+    def side_m(self) -> float:
+        return cube_side_m(self.mass_kg, self.density_kg_m3)
+
+
+class TankOrbit(StrictModel):
+    """Circular SSO (the mission-sizing model's altitude validity range)."""
+
+    altitude_km: Annotated[float, Field(ge=MIN_ALTITUDE_KM, le=MAX_ALTITUDE_KM,
+                                        allow_inf_nan=False)] = 800.0
+    inclination_deg: Annotated[float, Field(ge=0, le=180, allow_inf_nan=False)] = 98.0
+
+
+class MissionSpec(MissionConstants):
+    """Mission lifetime plus every mission-sizing constant of MODELS.md 5 (defaulted)."""
+
+    lifetime_years: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] = 10.0
+
+
+class IntRange(StrictModel):
+    min: Annotated[int, Field(ge=1, le=MAX_TANKS)] = 1
+    max: Annotated[int, Field(ge=1, le=MAX_TANKS)] = 3
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.min > self.max:
+            raise ValueError(f"min ({self.min}) must not exceed max ({self.max})")
+        return self
+
+
+class ThicknessRange(StrictModel):
+    min: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] = 0.5
+    max: Annotated[float, Field(gt=0, le=100, allow_inf_nan=False)] = 5.0
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.min > self.max:
+            raise ValueError(f"min ({self.min}) must not exceed max ({self.max})")
+        if self.min == self.max:
+            raise ValueError("min must be smaller than max (a real variable needs a range)")
+        return self
+
+
+def _unique(values: list) -> list:
+    if len(set(values)) != len(values):
+        raise ValueError("values must be unique")
+    return values
+
+
+class DesignSpaceSpec(StrictModel):
+    materials: Annotated[list[str], Field(min_length=1)] = list(DEFAULT_MATERIALS)
+    tanks: IntRange = IntRange()
+    thickness_mm: ThicknessRange = ThicknessRange()
+    shapes: Annotated[list[Literal["sphere", "cylinder"]], Field(min_length=1)] = list(SHAPES)
+
+    _u = field_validator("materials", "shapes")(_unique)
+
+
+class OptimiserSpec(StrictModel):
+    """NSGA-II settings (MODELS.md 6.5 reference defaults); carried, consumed by the optimiser."""
+
+    population: Annotated[int, Field(ge=4, le=10_000)] = 80
+    generations: Annotated[int, Field(ge=1, le=10_000)] = 60
+    crossover_probability: Probability = 0.9
+    mutation_probability: Probability = 0.05
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 1
+    eta_crossover: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 20.0
+    eta_mutation: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 20.0
+
+    @field_validator("population")
+    @classmethod
+    def _multiple_of_four(cls, value: int) -> int:
+        if value % 4:
+            raise ValueError("population must be a multiple of 4 (DEAP selTournamentDCD "
+                             "selects len(population) individuals four at a time)")
+        return value
+
+
+class ReentrySpec(StrictModel):
+    initial_state: InitialStateIn = InitialStateIn()
+    breakup_altitude_km: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 78.0
+
+
+class PlacementSpec(StrictModel):
+    plane: Literal["xy", "yz", "zx"] = "xy"
+    k2: Annotated[float, Field(ge=1, le=10, allow_inf_nan=False)] = K2_POLYGON
+
+
+class SizingSpec(StrictModel):
+    safety_factor: Annotated[float, Field(gt=0, le=20, allow_inf_nan=False)] = SAFETY_FACTOR
+
+
+class ConstraintsSpec(StrictModel):
+    """Optional constraints (MODELS.md 6.4), none by default (the reference problem)."""
+
+    min_pressure_mpa: Positive | None = None
+    max_mass_ratio: Positive | None = None
+    max_impact_energy_j: Positive | None = None
+
+
+class SurvivabilityOptions(StrictModel):
+    formulation: Literal["poisson", "trisolini2018"] = "poisson"
+    d_p_max_mm: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = D_P_MAX_M * 1e3
+    alpha_max_deg: Annotated[float, Field(gt=0, lt=90)] = ALPHA_MAX_DEG
+    cf_ball_method: Literal["circle", "polygon"] = "circle"
+
+
+class ObjectivesSpec(StrictModel):
+    """How finely the objectives are told apart when designs are ranked. The demise model's
+    LMF is converged to 1e-3 (MODELS.md 3.9: halving the tolerances changes it by less), so by
+    default LMF values are compared on a 1e-3 grid: tanks that all melt to a remnant of a few
+    grams otherwise "differ" by 1e-6 and crowd the front with designs a user would call equal
+    (thinner walls, lower PNP, the same demise). The reported LMF and PNP stay exact; 0 turns
+    the rounding off."""
+
+    lmf_resolution: Annotated[float, Field(ge=0, le=0.1)] = 1e-3
+    pnp_resolution: Annotated[float, Field(ge=0, le=0.1)] = 0.0
+
+
+class Scenario(StrictModel):
+    """A tank design problem (MODELS.md 6.1); see the module docstring for the JSON."""
+
+    spacecraft: SpacecraftSpec = SpacecraftSpec()
+    orbit: TankOrbit = TankOrbit()
+    mission: MissionSpec = MissionSpec()
+    design_space: DesignSpaceSpec = DesignSpaceSpec()
+    optimiser: OptimiserSpec = OptimiserSpec()
+    reentry: ReentrySpec = ReentrySpec()
+    environment: EnvironmentSpec = EnvironmentSpec()
+    placement: PlacementSpec = PlacementSpec()
+    sizing: SizingSpec = SizingSpec()
+    constraints: ConstraintsSpec = ConstraintsSpec()
+    survivability: SurvivabilityOptions = SurvivabilityOptions()
+    objectives: ObjectivesSpec = ObjectivesSpec()
+
+
+def canonical_json(obj) -> str:
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), allow_nan=False)
+
+
+def material_payload(scenario: Scenario, materials: Mapping[str, Material] | None) -> dict:
+    if materials is None:
+        return {}
+    names = sorted({scenario.spacecraft.wall.material, *scenario.design_space.materials})
+    out = {}
+    for name in names:
+        if name in materials:
+            d = materials[name].to_dict()
+            d.pop("source", None)
+            out[name] = d
+    return out
+
+
+def scenario_key(scenario: Scenario, materials: Mapping[str, Material] | None = None) -> str:
+    """sha256 of the canonical JSON of what changes a design's evaluation (the design cache
+    key): every block except ``optimiser``, ``design_space`` and ``objectives``, plus :data:`PROBLEM_VERSION`
+    and, when ``materials`` is given, the properties of the materials the scenario names (pass
+    it when user materials may be redefined)."""
+    payload = scenario.model_dump(mode="json", exclude={"optimiser", "design_space", "objectives"})
+    payload["problem_version"] = PROBLEM_VERSION
+    mats = material_payload(scenario, materials)
+    if mats:
+        payload["materials"] = mats
+    return hashlib.sha256(canonical_json(payload).encode()).hexdigest()
+
+
+def survivability_request(sc: Scenario) -> SurvivabilityRequest:
+    """The scenario's structure, orbit, lifetime and environment as a survivability request
+    (the cube of MODELS.md 6.1 with its single wall)."""
+    wall = sc.spacecraft.wall
+    return SurvivabilityRequest(
+        structure=StructureSpec(shape="cube", side_m=sc.spacecraft.side_m,
+                                wall=WallSpec(type="single", material=wall.material,
+                                              thickness_mm=wall.thickness_mm)),
+        orbit=OrbitSpec(altitude_km=sc.orbit.altitude_km, inclination_deg=sc.orbit.inclination_deg),
+        mission_years=sc.mission.lifetime_years, environment=sc.environment)
+
+
+
+def check_scenario(scenario: Scenario, materials: Mapping[str, Material] | None = None) -> None:
+    """Semantic checks a schema cannot express; raises InputError naming every bad field."""
+    materials = material_table() if materials is None else materials
+    errors: list[tuple[tuple, str]] = []
+    for i, name in enumerate(scenario.design_space.materials):
+        if name not in materials:
+            errors.append((("design_space", "materials", i), f"unknown material {name!r}"))
+    wall = scenario.spacecraft.wall
+    wall_ok = True
+    if wall.material not in materials:
+        errors.append((("spacecraft", "wall", "material"), f"unknown material {wall.material!r}"))
+        wall_ok = False
+    elif materials[wall.material].brinell_hardness is None:
+        errors.append((("spacecraft", "wall", "material"),
+                       f"material {wall.material!r} has no Brinell hardness, needed by the "
+                       "single-wall ballistic limit equation"))
+        wall_ok = False
+    side = scenario.spacecraft.side_m
+    if 2 * wall.thickness_mm / 1e3 >= side:
+        errors.append((("spacecraft", "wall", "thickness_mm"),
+                       f"the wall ({wall.thickness_mm} mm) leaves no room inside a cube of "
+                       f"side {side:.3f} m"))
+        wall_ok = False
+    re = scenario.reentry
+    if re.breakup_altitude_km >= re.initial_state.altitude_km:
+        errors.append((("reentry", "breakup_altitude_km"),
+                       "the break-up altitude must be below the initial altitude"))
+    if wall_ok:
+        try:
+            check_survivability_request(survivability_request(scenario), materials)
+        except InputError as exc:
+            for loc, msg in exc.errors:
+                if loc[:1] == ("structure",):
+                    loc = ("spacecraft",) + loc[1:]
+                errors.append((loc, msg))
+        errors.extend(_fit_errors(scenario))
+    if errors:
+        raise InputError(errors)
+
+
+def _fit_errors(scenario: Scenario) -> list[tuple[tuple, str]]:
+    """design_space.tanks: refused when no tank count and shape of the design space fits
+    inside the structure even at the minimum thickness."""
+    sc = scenario
+    side = sc.spacecraft.side_m
+    half = side / 2 - sc.spacecraft.wall.thickness_mm / 1e3
+    m = sc.mission
+    volume = mission_budget(sc.spacecraft.mass_kg, side * side, sc.orbit.altitude_km,
+                            m.lifetime_years, m.parameters()).tank_volume_m3
+    t = sc.design_space.thickness_mm.min / 1e3
+    best = math.inf
+    for n in range(sc.design_space.tanks.min, sc.design_space.tanks.max + 1):
+        for shape in sc.design_space.shapes:
+            r = tank_outer_radius(volume, n, t, shape)
+            v = layout_violation(tank_positions(n, r, sc.placement.plane, sc.placement.k2), r,
+                                  half)
+            if v == 0.0:
+                return []
+            best = min(best, v)
+    return [(("design_space", "tanks"),
+             f"no tank count in {sc.design_space.tanks.min}..{sc.design_space.tanks.max} fits "
+             f"inside the structure (tank volume {volume:.4f} m^3, {half:.3f} m from the centre "
+             f"to the inside of the wall) even at the minimum thickness; the best layout "
+             f"protrudes by {100 * best:.1f} %")]

@@ -1,0 +1,76 @@
+"""The tree tells the architecture (SERVICE.md 1): ``api -> services -> models`` and
+``workers -> services -> models``; the gateway never loads the numerical kernels."""
+
+from __future__ import annotations
+
+import ast
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+PACKAGES = ("models", "services", "api", "workers")
+#: what each top-level package must never import
+FORBIDDEN = {"models": {"services", "api", "workers"}, "services": {"api", "workers"},
+             "api": {"workers"}}
+#: models.demise modules that are plain descriptions (no numba): the gateway validates with them
+PURE_DEMISE = {"models.demise", "models.demise.objects", "models.demise.coefficients"}
+
+
+def _modules():
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            if "migrations" in path.parts:
+                continue
+            yield package, path, ast.parse(path.read_text(), str(path))
+
+
+def _imports(tree: ast.AST):
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                yield node.lineno, alias.name, None
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for alias in node.names:
+                yield node.lineno, node.module, alias.name
+
+
+def test_no_layer_imports_a_layer_above_it():
+    wrong = [f"{path.relative_to(ROOT)}:{line} imports {module}"
+             for package, path, tree in _modules()
+             for line, module, _ in _imports(tree)
+             if module.split(".")[0] in FORBIDDEN.get(package, ())]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_no_module_imports_another_modules_private_names():
+    wrong = [f"{path.relative_to(ROOT)}:{line} imports {name} from {module}"
+             for _, path, tree in _modules()
+             for line, module, name in _imports(tree)
+             if name and name.startswith("_") and module != "__future__"
+             and module.split(".")[0] in PACKAGES]
+    assert not wrong, "\n".join(wrong)
+
+
+def test_settings_are_read_only_by_the_composition_roots():
+    roots = {ROOT / "services" / "cli.py", ROOT / "services" / "platform" / "settings.py",
+             ROOT / "api" / "main.py", ROOT / "workers" / "celery_app.py"}
+    readers = [str(path.relative_to(ROOT)) for _, path, tree in _modules() if path not in roots
+               and any(isinstance(node, ast.Name) and node.id == "get_settings"
+                       or isinstance(node, ast.alias) and node.name == "get_settings"
+                       for node in ast.walk(tree))]
+    assert not readers, f"get_settings() outside the composition roots: {readers}"
+
+
+def test_importing_the_gateway_loads_no_numerical_kernel():
+    probe = ("import json, sys, api.main; print(json.dumps(sorted(sys.modules)))")
+    out = subprocess.run([sys.executable, "-c", probe], cwd=ROOT, capture_output=True,
+                         text=True, check=True).stdout
+    loaded = json.loads(out)
+    kernels = [m for m in loaded if m.split(".")[0] in ("numba", "llvmlite", "deap")
+               or (m.startswith("models.demise") and m not in PURE_DEMISE)
+               or m in ("services.optimisation.problem", "services.optimisation.optimiser",
+                        "services.analyses.reentry", "services.analyses.survivability")]
+    assert not kernels, f"the gateway imported {kernels}"
+    assert "api.routes.optimisations" in loaded  # the probe did load the routes
