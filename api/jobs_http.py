@@ -90,39 +90,25 @@ async def wait_for(settings: Settings, job_id: str, seconds: float) -> None:
     """Poll the job's status until it is final or ``seconds`` have passed (gateway-side only)."""
     deadline = time.monotonic() + seconds
     pause = 0.02
-
-    def status() -> str | None:
-        with session_scope(settings) as session:
-            job = jobs.get_job(session, job_id)
-            return job.status if job else None
-
     while time.monotonic() < deadline:
-        if await run_in_threadpool(status) in FINAL_STATUSES:
+        if await run_in_threadpool(_status, settings, job_id) in FINAL_STATUSES:
             return
         await asyncio.sleep(min(pause, max(0.0, deadline - time.monotonic())))
         pause = min(pause * 1.5, 0.25)
 
 
-async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], path: str, wait_s: float,
-                  created: bool, job: Any = None) -> Response:
-    """The job resource, after waiting up to ``wait_s`` for it to finish.
-
-    ``job`` is the row just created, when there is no need to read it again. The routes declare
-    ``response_model=JobResource``; the resource is serialised here once (FastAPI does not
-    validate a returned Response a second time).
-    """
+async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], path: str,
+                  wait_s: float, created: bool, job: Any = None) -> Response:
+    """The job resource, after waiting up to ``wait_s`` for it to finish. ``job`` is the row
+    just created, when there is no need to read it again."""
     headers = {"Location": path}
     if wait_s > 0:
         await wait_for(settings, job_id, wait_s)
         headers["Preference-Applied"] = f"wait={wait_s:g}"
         job = None
 
-    def read():
-        with session_scope(settings) as session:
-            return jobs.get_job(session, job_id, kind)
-
     if job is None:
-        job = await run_in_threadpool(read)
+        job = await run_in_threadpool(_read, settings, job_id, kind)
     if job is None:
         raise HTTPException(404, f"no {_name(kind)} with id {job_id}")
     final = job.status in FINAL_STATUSES
@@ -141,12 +127,25 @@ def job_response(job, path: str, status_code: int = 200,
 async def check_against_materials(settings: Settings, check, body) -> None:
     """Run a model's semantic checks (``check(body, materials)``, raising InputError -> 422)
     with the material table of this deployment (built-in, file and database)."""
+    await run_in_threadpool(_check, settings, check, body)
 
-    def run():
-        with session_scope(settings) as session:
-            check(body, materials(session, settings))
 
-    await run_in_threadpool(run)
+# Each runs in the thread pool with a session of its own (the event loop never blocks on I/O).
+
+def _status(settings: Settings, job_id: str) -> str | None:
+    with session_scope(settings) as session:
+        job = jobs.get_job(session, job_id)
+        return job.status if job else None
+
+
+def _read(settings: Settings, job_id: str, kind: str | tuple[str, ...]):
+    with session_scope(settings) as session:
+        return jobs.get_job(session, job_id, kind)
+
+
+def _check(settings: Settings, check, body) -> None:
+    with session_scope(settings) as session:
+        check(body, materials(session, settings))
 
 
 def existing_job(session: Session, job_id: str, kind: str | tuple[str, ...]):

@@ -1,10 +1,10 @@
-"""Tank design problem benchmark (issue 5): one design evaluation, and each half, after warm-up.
+"""Tank design problem benchmark: one design evaluation, and each half, after warm-up.
 
 Reference scenario (``examples/optimisation/reference.json``: 2000 kg, 10 years, at most 3
 tanks). Timed over the 180 designs of the design-space grid (3 materials x 2 shapes x 3 tank
 counts x 10 thicknesses), each evaluated once after a warm-up evaluation in this process (the
 numba cache is loaded, the context, flux elements and parent phase are built). The implied
-per-design budget is the issue's 60 s wall for 80 x 61 evaluations on 2 workers (24.6 ms per
+per-design budget is the 60 s wall for 80 x 61 evaluations on 2 workers (24.6 ms per
 design, every overhead included); the problem's share should be a small part of it.
 """
 
@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 REFERENCE = Path(__file__).resolve().parents[1] / "examples" / "optimisation" / "reference.json"
-#: issue 5: 60 s wall, 2 workers, population 80, 60 generations (+ the initial one)
+#: 60 s wall, 2 workers, population 80, 60 generations (+ the initial one)
 IMPLIED_BUDGET_MS = 60.0 * 2 / (80 * 61) * 1e3
 
 

@@ -1,4 +1,4 @@
-"""pymoo's NSGA-II on a problem given as a Python callable over genes (issue 5: the front's
+"""pymoo's NSGA-II on a problem given as a Python callable over genes (the front's
 hypervolume "reported beside pymoo's NSGA-II on the same problem with the same number of
 evaluations").
 

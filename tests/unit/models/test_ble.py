@@ -13,7 +13,7 @@ from models.ballistic_limit import (
     critical_diameter_srl_triple_wall,
 )
 
-# The triple-wall worked example of the issue, which is the tripleWall example configuration of
+# The triple-wall worked example, which is the tripleWall example configuration of
 # pyBLOSSUM (S. Ryan): 0.041 cm Al bumpers, 3.5 cm core, 30 cm stand-off, 0.15 cm rear wall of
 # 250 MPa (36.26 ksi), 0.0447 g/cm^2 MLI, Al projectile 2.7 g/cm^3.
 TRIPLE = dict(projectile_density_g_cm3=2.7, outer_bumper_thickness_cm=0.041,

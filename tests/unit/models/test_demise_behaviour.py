@@ -1,4 +1,4 @@
-"""Behaviour of the demise model and comparisons with published results (issue 3 tests)."""
+"""Behaviour of the demise model and comparisons with published results."""
 
 from __future__ import annotations
 

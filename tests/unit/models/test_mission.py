@@ -101,7 +101,7 @@ def test_every_constant_is_a_setting():
 
 
 def test_reference_mission_budget_is_in_the_published_range():
-    # A MetOp-class mission (4085 kg, 18 m^2, 817 km, 98.7 deg, 5 years, the example):
+    # A MetOp-class mission (4085 kg, 18 m^2, 817 km, 98.7 deg, 5 years):
     # the hydrazine load of such a satellite is some 300-400 kg (MetOp-A carried 316 kg of
     # hydrazine for a 5-year design life, ESA MetOp fact sheet), so the model's budget must fall
     # in that range; most of it is disposal, then injection and inclination.

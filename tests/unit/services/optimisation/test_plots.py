@@ -1,4 +1,4 @@
-"""Front and trend plots of tank designs (issue 5): services/front_plot.py."""
+"""Front and trend plots of tank designs: services/optimisation/plots.py."""
 
 from __future__ import annotations
 

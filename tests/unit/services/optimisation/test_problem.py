@@ -36,7 +36,7 @@ def gene_space(scenario):
 def dominates(a, b):
     return a[0] >= b[0] and a[1] >= b[1] and tuple(a) != tuple(b)
 
-#: The issue's example scenario, verbatim.
+#: The reference scenario of MODELS.md 6 (2000 kg, 10 years, at most 3 tanks).
 ISSUE_SCENARIO = {
     "spacecraft": {"mass_kg": 2000, "density_kg_m3": 100,
                    "wall": {"material": "Al-6061-T6", "thickness_mm": 3, "type": "single"}},
