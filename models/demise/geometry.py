@@ -1,18 +1,8 @@
 """Compiled shape kernels: reference length and wetted area (MODELS.md 3.6-3.7).
 
-Shape codes, masses and extents are plain Python in :mod:`models.shapes`; every kernel
-describes a shape by a code and three dimensions ``(a, b, c)`` in metres:
-
-=========== ==================== ==========================================================
-shape       (a, b, c)            reference length L_ref for the Knudsen number
-=========== ==================== ==========================================================
-sphere      (R, -, -)            diameter 2R
-cylinder    (R, L, -)            max(2R, L)
-box         (L, W, H), L>=W>=H   L, the longest edge
-flat plate  (L, W, t), L>=W      L
-=========== ==================== ==========================================================
-
-(MODELS.md 3.6 leaves L_ref as "the largest dimension, documented per shape": this table.)
+Every kernel describes a shape by a code and three dimensions ``(a, b, c)`` in metres, as
+tabulated in :mod:`models.shapes` (with the reference length L_ref of each shape), where the
+codes, volumes, masses and extents live in plain Python.
 """
 
 from __future__ import annotations
