@@ -3,9 +3,8 @@
 Variables and genes (MODELS.md 6.2, 6.5): ``[material index, number of tanks, thickness_mm,
 shape index]``; integer genes are real-coded with bounds widened by 0.5 on each side (the
 optimiser widens :func:`variable_bounds`) and decoded by rounding half up, then clamped
-(:func:`decode`). A
-:class:`Design` is canonical: thickness rounded to 1e-9 mm, so that equal keys mean equal
-evaluations (bit-for-bit reproducibility whatever the cache hits).
+(:func:`decode`). A :class:`Design` is canonical: thickness rounded to 1e-9 mm, so that equal
+keys mean equal evaluations (bit-for-bit reproducibility whatever the cache hits).
 
 Also :func:`design_space`, the exhaustive grid of MODELS.md 7, and :func:`parse_design` /
 :func:`check_design` for a design given as JSON (``demisurv evaluate --design``).

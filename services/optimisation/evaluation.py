@@ -69,7 +69,9 @@ def _non_finite(value: Any, path: str = "") -> str | None:
     return None
 
 
-def _half_scores(p: JobProblem, half: str, design: Design, layout: TankLayout, value: dict) -> dict:
+def _half_scores(p: JobProblem, half: str, design: Design, layout: TankLayout,
+                 value: dict) -> dict:
+    """What the design cache stores beside a half, and the step reads: its scores."""
     bad = _non_finite(value)
     if bad:
         raise ValueError(f"the {half} model returned a non-finite {bad} for design "

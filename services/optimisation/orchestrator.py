@@ -182,8 +182,7 @@ def _create_record(connection: Connection, settings: Settings, p: JobProblem, jo
         population, fitness = nxt.population, [list(f) for f in nxt.fitness]
         candidates, rng_state = nxt.offspring, nxt.rng_state
     keys, known, tasks, stats = _dispatch(connection, settings, p, job_id, generation, candidates,
-                                          cost,
-                                          found)
+                                          cost, found)
     stats["step_s"] = time.perf_counter() - started
     record = _record(job_id, generation, "evaluating" if tasks else "evaluated", population,
                      fitness, candidates, keys, rng_state, stats, known)

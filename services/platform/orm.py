@@ -137,7 +137,7 @@ class EvaluationTask(Base):
     generation: Mapped[int] = mapped_column(Integer, primary_key=True)
     kind: Mapped[str] = mapped_column(String(16), primary_key=True)
     chunk: Mapped[int] = mapped_column(Integer, primary_key=True)
-    #: the keys of the designs whose half this task evaluates (tank_problem.Design.from_key)
+    #: the keys of the designs whose half this task evaluates (services.optimisation.design.Design.from_key)
     design_keys: Mapped[list] = mapped_column(Document)
     done: Mapped[bool] = mapped_column(Boolean, default=False)
     sent_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
@@ -159,8 +159,8 @@ class DesignEvaluation(Base):
     design_key: Mapped[str] = mapped_column(String(200), primary_key=True)
     demise: Mapped[dict | None] = mapped_column(Document, nullable=True)
     survivability: Mapped[dict | None] = mapped_column(Document, nullable=True)
-    # What the optimiser reads of each half (tank_problem.demise_scores and
-    # survivability_score), so a step loads three floats per design, not two documents.
+    # What the optimiser reads of each half (services.optimisation.problem.demise_scores
+    # and survivability_score), so a step loads three floats per design, not two documents.
     liquid_mass_fraction: Mapped[float | None] = mapped_column(Float, nullable=True)
     constraint_violation: Mapped[float | None] = mapped_column(Float, nullable=True)
     probability_of_no_penetration: Mapped[float | None] = mapped_column(Float, nullable=True)

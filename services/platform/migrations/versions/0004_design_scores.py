@@ -3,8 +3,9 @@ undone tasks (the hand-off), its candidates' design keys and the scores known of
 task's scores; the optimisation's documents as json, stored uncompressed.
 
 Finish or cancel running optimisations first: the design cache's key changes with these
-scores (tank_problem.PROBLEM_VERSION 2), so a job running across the upgrade fails at its next
-step (its designs evaluated before are not found), with that error recorded.
+scores (services.optimisation.scenario.PROBLEM_VERSION 2), so a job running across the
+upgrade fails at its next step (its designs evaluated before are not found), with that error
+recorded.
 
 Revision ID: 0004
 Revises: 0003
@@ -41,8 +42,9 @@ def _alter(columns: dict[str, tuple[str, ...]], clause: str) -> None:
 
 
 def upgrade() -> None:
-    # rows written before these columns have none: tank_problem.PROBLEM_VERSION 2 keys them
-    # out of every lookup, so they are only ever evaluated again, never read half-scored
+    # rows written before these columns have none: PROBLEM_VERSION 2
+    # (services.optimisation.scenario) keys them out of every lookup, so they are only ever
+    # evaluated again, never read half-scored
     with op.batch_alter_table("design_evaluations") as batch:
         for name in COLUMNS:
             batch.add_column(sa.Column(name, sa.Float, nullable=True))
