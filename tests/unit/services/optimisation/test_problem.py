@@ -1,21 +1,23 @@
-"""The tank design problem (MODELS.md section 6): scenario, genes, sizing, evaluation."""
+"""The tank design problem (MODELS.md 6.3-6.4): sizing and placement of a design, its two
+halves, constraints and objectives."""
 
 import json
 import math
-import random
 
 import pytest
-from pydantic import ValidationError
+from tank_fixtures import DENSE, with_blocks
 
 import services.optimisation.problem as tp
-from models.materials import material_table
 from models.mission import cube_side_m
 from models.tanks import tank_positions
-from services.optimisation.design import (Design, decode, design_space, encode, parse_design,
-                                          variable_bounds)
+from services.optimisation.design import Design
 from services.optimisation.problem import combine, design_layout, evaluate_design, problem_context
-from services.optimisation.scenario import Scenario, check_scenario, scenario_key
+from services.optimisation.scenario import Scenario
 from services.platform.errors import InputError
+
+EVALUATE_FIELDS = {"feasible", "liquid_mass_fraction", "probability_of_no_penetration",
+                   "tank_mass_kg", "propellant_mass_kg", "mass_ratio", "max_pressure_mpa",
+                   "impact_energy_j", "casualty_area_m2"}
 
 
 def evaluate_demise(ctx, design):
@@ -26,232 +28,8 @@ def evaluate_survivability(ctx, design):
     return tp.evaluate_survivability(ctx, design, design_layout(ctx, design))
 
 
-def gene_space(scenario):
-    """The optimiser's gene bounds: integer variables widened by 0.5 on each side."""
-    lower, upper, integer = variable_bounds(scenario)
-    return ([lo - 0.5 if i else lo for lo, i in zip(lower, integer)],
-            [hi + 0.5 if i else hi for hi, i in zip(upper, integer)], integer)
-
-
 def dominates(a, b):
     return a[0] >= b[0] and a[1] >= b[1] and tuple(a) != tuple(b)
-
-#: The reference scenario of MODELS.md 6 (2000 kg, 10 years, at most 3 tanks).
-ISSUE_SCENARIO = {
-    "spacecraft": {"mass_kg": 2000, "density_kg_m3": 100,
-                   "wall": {"material": "Al-6061-T6", "thickness_mm": 3, "type": "single"}},
-    "orbit": {"altitude_km": 800, "inclination_deg": 98},
-    "mission": {"lifetime_years": 10},
-    "design_space": {"materials": ["Al-6061-T6", "Ti-6Al-4V", "A316"],
-                     "tanks": {"min": 1, "max": 3}, "thickness_mm": {"min": 0.5, "max": 5},
-                     "shapes": ["sphere", "cylinder"]},
-    "optimiser": {"population": 80, "generations": 60, "crossover_probability": 0.9,
-                  "mutation_probability": 0.05, "seed": 1},
-}
-EVALUATE_FIELDS = {"feasible", "liquid_mass_fraction", "probability_of_no_penetration",
-                   "tank_mass_kg", "propellant_mass_kg", "mass_ratio", "max_pressure_mpa",
-                   "impact_energy_j", "casualty_area_m2"}
-#: A dense small spacecraft (2000 kg at 2000 kg/m^3: a 1 m cube) where only one tank fits.
-DENSE = {"spacecraft": {"density_kg_m3": 2000}}
-
-
-@pytest.fixture(scope="module")
-def materials():
-    return material_table()
-
-
-@pytest.fixture(scope="module")
-def scenario():
-    return Scenario.model_validate(ISSUE_SCENARIO)
-
-
-@pytest.fixture(scope="module")
-def ctx(scenario, materials):
-    return problem_context(scenario, materials)
-
-
-def _with(base: dict, **blocks) -> Scenario:
-    data = json.loads(json.dumps(base))
-    for name, value in blocks.items():
-        data.setdefault(name, {}).update(value)
-    return Scenario.model_validate(data)
-
-
-# ------------------------------------------------------------------------------------------
-# scenario
-
-
-def test_issue_example_scenario_is_the_default_scenario(scenario):
-    assert scenario == Scenario()
-    assert Scenario.model_validate({}) == scenario
-
-
-def test_scenario_rejects_unknown_fields():
-    with pytest.raises(ValidationError) as exc:
-        Scenario.model_validate({"spacecraft": {"mass": 2000}})
-    assert exc.value.errors()[0]["loc"] == ("spacecraft", "mass")
-
-
-@pytest.mark.parametrize("block, field", [("tanks", {"min": 3, "max": 2}),
-                                          ("thickness_mm", {"min": 5, "max": 0.5})])
-def test_reversed_bounds_are_an_error_on_the_field(block, field):
-    with pytest.raises(ValidationError) as exc:
-        _with({}, design_space={block: field})
-    assert exc.value.errors()[0]["loc"] == ("design_space", block)
-
-
-@pytest.mark.parametrize("population", [2, 0, 10])
-def test_population_below_4_or_not_a_multiple_of_4_is_refused(population):
-    # DEAP's selTournamentDCD(pop, len(pop)) needs len(pop) % 4 == 0
-    with pytest.raises(ValidationError) as exc:
-        _with({}, optimiser={"population": population})
-    assert exc.value.errors()[0]["loc"] == ("optimiser", "population")
-
-
-@pytest.mark.parametrize("blocks, loc", [
-    ({"design_space": {"tanks": {"min": 1, "max": 7}}}, ("design_space", "tanks", "max")),
-    ({"design_space": {"thickness_mm": {"min": 0, "max": 5}}},
-     ("design_space", "thickness_mm", "min")),
-    ({"design_space": {"materials": ["A316", "A316"]}}, ("design_space", "materials")),
-    ({"design_space": {"shapes": ["sphere", "sphere"]}}, ("design_space", "shapes")),
-    ({"optimiser": {"generations": 0}}, ("optimiser", "generations")),
-    ({"placement": {"k2": 0.9}}, ("placement", "k2")),
-])
-def test_field_rules_name_the_field(blocks, loc):
-    with pytest.raises(ValidationError) as exc:
-        _with({}, **blocks)
-    assert exc.value.errors()[0]["loc"] == loc
-
-
-def test_reference_scenario_passes_the_semantic_checks(scenario, materials):
-    check_scenario(scenario, materials)
-
-
-def test_unknown_material_is_named_by_its_index(materials):
-    sc = _with({}, design_space={"materials": ["Al-6061-T6", "Unobtainium"]})
-    with pytest.raises(InputError) as exc:
-        check_scenario(sc, materials)
-    assert exc.value.errors[0][0] == ("design_space", "materials", 1)
-
-
-def test_unknown_wall_material_is_named(materials):
-    sc = _with({}, spacecraft={"wall": {"material": "Balsa"}})
-    with pytest.raises(InputError) as exc:
-        check_scenario(sc, materials)
-    assert ("spacecraft", "wall", "material") in [loc for loc, _ in exc.value.errors]
-
-
-def test_tanks_that_cannot_fit_at_any_thickness_are_refused(materials):
-    # a 1 m cube: one tank fits, two to six never do, even at the minimum thickness
-    sc = _with(DENSE, design_space={"tanks": {"min": 2, "max": 6}})
-    with pytest.raises(InputError) as exc:
-        check_scenario(sc, materials)
-    assert exc.value.errors[0][0] == ("design_space", "tanks")
-    check_scenario(_with(DENSE, design_space={"tanks": {"min": 1, "max": 6}}), materials)
-
-
-def test_breakup_above_the_initial_altitude_is_refused(materials):
-    sc = _with({}, reentry={"breakup_altitude_km": 130})
-    with pytest.raises(InputError) as exc:
-        check_scenario(sc, materials)
-    assert exc.value.errors[0][0] == ("reentry", "breakup_altitude_km")
-
-
-def test_scenario_key_ignores_the_optimiser_and_the_design_space(scenario, materials):
-    key = scenario_key(scenario, materials)
-    assert key == scenario_key(_with(ISSUE_SCENARIO, optimiser={"seed": 7, "population": 40}),
-                               materials)
-    assert key == scenario_key(_with(ISSUE_SCENARIO, design_space={"tanks": {"min": 1, "max": 6}}),
-                               materials)
-    assert key != scenario_key(_with(ISSUE_SCENARIO, orbit={"altitude_km": 700}), materials)
-    assert key != scenario_key(_with(ISSUE_SCENARIO, constraints={"max_mass_ratio": 0.2}),
-                               materials)
-    assert len(key) == 64 and key == scenario_key(Scenario(), materials)
-
-
-# ------------------------------------------------------------------------------------------
-# genes
-
-
-def test_variable_bounds_are_the_first_and_last_choice_of_each_variable(scenario):
-    assert variable_bounds(scenario) == ([0.0, 1.0, 0.5, 0.0], [2.0, 3.0, 5.0, 1.0],
-                                         [True, True, False, True])
-
-
-def test_gene_bounds_widen_integer_genes_by_half_a_step(scenario):
-    # MODELS.md 6.5: integer variables real-coded, bounds widened by 0.5 on each side
-    from services.optimisation.optimiser import Bounds
-
-    bounds = Bounds(*variable_bounds(scenario))
-    lower, upper, integer = bounds.gene_lower, bounds.gene_upper, bounds.is_integer
-    assert lower == [-0.5, 0.5, 0.5, -0.5]
-    assert upper == [2.5, 3.5, 5.0, 1.5]
-    assert integer == [True, True, False, True]
-
-
-def test_decode_rounds_integer_genes(scenario):
-    assert decode(scenario, [0.49, 1.5, 2.0, 0.5]) == Design("Al-6061-T6", 2, 2.0, "cylinder")
-    assert decode(scenario, [1.51, 2.49, 2.0, 0.49]) == Design("A316", 2, 2.0, "sphere")
-
-
-def test_decode_clamps_every_gene_to_its_bounds(scenario):
-    lower, upper, _ = gene_space(scenario)
-    assert decode(scenario, lower) == Design("Al-6061-T6", 1, 0.5, "sphere")
-    assert decode(scenario, upper) == Design("A316", 3, 5.0, "cylinder")
-    assert decode(scenario, [-9, -9, -9, -9]) == Design("Al-6061-T6", 1, 0.5, "sphere")
-    assert decode(scenario, [9, 9, 9, 9]) == Design("A316", 3, 5.0, "cylinder")
-
-
-def test_each_choice_gets_an_equal_share_of_the_widened_gene_range(scenario):
-    lower, upper, _ = gene_space(scenario)
-    counts = {}
-    n = 3000
-    for i in range(n):
-        g = lower[1] + (upper[1] - lower[1]) * (i + 0.5) / n
-        k = decode(scenario, [0, g, 1, 0]).tanks
-        counts[k] = counts.get(k, 0) + 1
-    assert counts == {1: 1000, 2: 1000, 3: 1000}
-
-
-def test_decode_refuses_non_finite_genes(scenario):
-    with pytest.raises(ValueError):
-        decode(scenario, [0, 1, math.nan, 0])
-
-
-def test_encode_decode_round_trip(scenario):
-    for d in design_space(scenario, 3):
-        assert decode(scenario, encode(scenario, d)) == d
-
-
-def test_equal_decoded_designs_share_a_key(scenario):
-    a = decode(scenario, [0, 1, 1.5, 0])
-    b = decode(scenario, [0.2, 1.3, 1.5 + 1e-12, -0.4])
-    assert a == b and a.key() == b.key() and hash(a) == hash(b)
-    assert a.to_dict() == {"material": "Al-6061-T6", "tanks": 1, "thickness_mm": 1.5,
-                           "shape": "sphere"}
-    assert parse_design(a.to_dict()) == a
-
-
-def test_a_design_reads_back_from_its_key_exactly(scenario):
-    rng = random.Random(11)
-    lower, upper, _ = gene_space(scenario)
-    for _ in range(2000):
-        d = decode(scenario, [rng.uniform(a, b) for a, b in zip(lower, upper)])
-        back = Design.from_key(d.key())
-        assert back == d and back.thickness_mm == d.thickness_mm and back.key() == d.key()
-    odd = Design("Al|Li 2195", 3, 0.1 + 0.2, "cylinder")  # a user material named with a bar
-    assert Design.from_key(odd.key()) == odd
-
-
-def test_design_space_is_the_full_grid(scenario):
-    designs = design_space(scenario, 5)
-    assert len(designs) == 3 * 2 * 3 * 5
-    assert len({d.key() for d in designs}) == len(designs)
-    assert {d.thickness_mm for d in designs} == {0.5, 1.625, 2.75, 3.875, 5.0}
-
-
-# ------------------------------------------------------------------------------------------
-# sizing and placement
 
 
 @pytest.mark.parametrize("mass_kg, side_m", [(500, 1.7), (1000, 2.15), (2000, 2.7), (4000, 3.4)])
@@ -331,7 +109,7 @@ def test_sphere_pressure_is_twice_the_cylinder_formula(ctx):
 
 def test_safety_factor_is_a_setting(materials):
     a = problem_context(Scenario(), materials)
-    b = problem_context(_with({}, sizing={"safety_factor": 3.0}), materials)
+    b = problem_context(with_blocks({}, sizing={"safety_factor": 3.0}), materials)
     d = Design("A316", 1, 2.0, "sphere")
     assert design_layout(b, d).max_pressure_mpa == pytest.approx(design_layout(a, d).max_pressure_mpa / 2)
 
@@ -366,11 +144,7 @@ def test_propellant_comes_from_the_mission_budget(ctx):
     assert ctx.tank_volume_m3 == pytest.approx(1.4 * b.propellant_mass_kg / 1020)
 
 
-# ------------------------------------------------------------------------------------------
-# evaluation
-
-
-def test_evaluate_returns_the_issue_fields_the_variables_and_the_fitness(ctx):
+def test_evaluate_returns_its_fields_the_variables_and_the_fitness(ctx):
     d = Design("A316", 2, 1.5, "cylinder")
     r = evaluate_design(ctx.scenario, ctx.materials, d)
     assert set(r) == EVALUATE_FIELDS | {"material", "tanks", "thickness_mm", "shape",
@@ -391,7 +165,7 @@ def test_combine_of_the_halves_equals_evaluate_design(ctx):
 
 
 def test_infeasible_layout_is_reported_and_never_evaluated(materials, monkeypatch):
-    sc = _with(DENSE)
+    sc = with_blocks(DENSE)
     ctx = problem_context(sc, materials)
     d = Design("A316", 3, 1.0, "sphere")
 
@@ -410,7 +184,7 @@ def test_infeasible_layout_is_reported_and_never_evaluated(materials, monkeypatc
 
 
 def test_a_worse_protrusion_has_a_larger_violation(materials):
-    ctx = problem_context(_with(DENSE, design_space={"tanks": {"min": 1, "max": 6}}), materials)
+    ctx = problem_context(with_blocks(DENSE, design_space={"tanks": {"min": 1, "max": 6}}), materials)
     cv = [design_layout(ctx, Design("Al-6061-T6", n, 1.0, "sphere")).layout_violation
           for n in (1, 3, 6)]
     assert cv[0] == 0.0 < cv[1] < cv[2]
@@ -449,7 +223,7 @@ def test_a_harmless_remnant_is_at_most_the_harm_threshold(ctx):
 
 
 def test_constraint_violation_grows_with_the_violation(materials):
-    sc = _with({}, constraints={"max_mass_ratio": 0.15})
+    sc = with_blocks({}, constraints={"max_mass_ratio": 0.15})
     ctx = problem_context(sc, materials)
     rows = [evaluate_design(sc, materials, Design("A316", 1, t, "sphere")) for t in (1, 3, 5)]
     cv = [r["constraint_violation"] for r in rows]
@@ -461,7 +235,7 @@ def test_constraint_violation_grows_with_the_violation(materials):
 
 
 def test_pressure_and_impact_energy_constraints(materials):
-    sc = _with({}, constraints={"min_pressure_mpa": 2.0, "max_impact_energy_j": 15.0})
+    sc = with_blocks({}, constraints={"min_pressure_mpa": 2.0, "max_impact_energy_j": 15.0})
     thin_al = evaluate_design(sc, materials, Design("Al-6061-T6", 1, 0.5, "sphere"))
     assert thin_al["max_pressure_mpa"] < 2.0
     assert thin_al["constraint_violation"] == pytest.approx(1 - thin_al["max_pressure_mpa"] / 2.0)
@@ -479,30 +253,8 @@ def test_unknown_design_material_names_the_field(scenario, materials):
 
 def test_context_is_cached_per_scenario(scenario, materials):
     assert problem_context(scenario, materials) is problem_context(Scenario(), materials)
-    other = problem_context(_with({}, optimiser={"seed": 5}), materials)
+    other = problem_context(with_blocks({}, optimiser={"seed": 5}), materials)
     assert other is problem_context(scenario, materials)  # the optimiser block does not count
-
-
-# ------------------------------------------------------------------------------------------
-# examples
-
-EXAMPLES = __import__("pathlib").Path(__file__).resolve().parents[4] / "examples" / "optimisation"
-
-
-def test_reference_example_is_the_issue_scenario():
-    assert json.loads((EXAMPLES / "reference.json").read_text()) == ISSUE_SCENARIO
-
-
-def test_every_example_scenario_is_valid(materials):
-    files = sorted(EXAMPLES.glob("sc*.json"))
-    assert len(files) == 4 * 4 * 3
-    for path in files:
-        sc = Scenario.model_validate_json(path.read_text())
-        check_scenario(sc, materials)
-        mass, years, tanks = path.stem.split("_")
-        assert sc.spacecraft.mass_kg == int(mass[2:])
-        assert sc.mission.lifetime_years == int(years[:-1])
-        assert sc.design_space.tanks.max == int(tanks[:-5])
 
 
 def test_objectives_are_exact_when_the_resolution_is_zero():
