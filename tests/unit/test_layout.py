@@ -74,3 +74,16 @@ def test_importing_the_gateway_loads_no_numerical_kernel():
                         "services.analyses.reentry", "services.analyses.survivability")]
     assert not kernels, f"the gateway imported {kernels}"
     assert "api.routes.optimisations" in loaded  # the probe did load the routes
+
+
+def test_every_package_data_pattern_ships_files():
+    # A non-editable install (the Docker image) has only what pyproject.toml lists: a package
+    # moved without its data (the migrations) installs a service that cannot migrate.
+    import tomllib
+
+    data = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    for package, patterns in data["package-data"].items():
+        folder = ROOT / package.replace(".", "/")
+        assert (folder / "__init__.py").exists(), f"{package} is not a package"
+        for pattern in patterns:
+            assert list(folder.glob(pattern)), f"{package}: {pattern} matches no file"
