@@ -2,8 +2,8 @@
 
 ``ussa1976.compute`` costs tens of milliseconds per call, so the profile is tabulated once on a
 uniform 100 m grid, cached on disk (``$DEMISURV_CACHE_DIR`` or ``$XDG_CACHE_HOME/demisurv``),
-and read by interpolating linearly in altitude (:func:`atmosphere` here, in plain Python; the
-compiled kernel of the same name in :mod:`models.demise.atmosphere` for the integrator): log-density and log mean
+and read by interpolating linearly in altitude (:func:`interpolate`, plain Python that
+:mod:`models.demise.atmosphere` also compiles for the integrator): log-density and log mean
 free path (both near-exponential), temperature and speed of sound as they are.
 
 The standard defines the speed of sound only up to 86 km. Above, it is computed from the
@@ -116,48 +116,47 @@ def atmosphere_table() -> np.ndarray:
     return table
 
 
-@lru_cache(maxsize=1)
-def _rows() -> tuple[float, float, int, tuple[list[float], ...]]:
-    table = atmosphere_table()
-    return (float(table[0, 0]), float(table[0, 1] - table[0, 0]), table.shape[1] - 1,
-            tuple(table[k].tolist() for k in range(5)))
-
-
-def atmosphere(altitude_m: float) -> tuple[float, float, float, float]:
+def interpolate(table, altitude_m):
     """Density (kg/m^3), temperature (K), speed of sound (m/s), mean free path (m) at
-    ``altitude_m``, by the table's linear interpolation (module docstring), in plain Python.
+    ``altitude_m`` from :func:`atmosphere_table`'s uniform-grid array, in O(1) (module
+    docstring: linear in altitude, log-density and log mean free path extrapolated above).
 
-    The same arithmetic as the compiled kernel ``models.demise.atmosphere.atmosphere_at``,
-    which the trajectory integrator calls, and the same results bit for bit (a test compares
-    them): the mission-sizing model and the gateway use this one without loading numba.
+    Plain Python that numba also compiles: :mod:`models.demise.atmosphere` wraps this same
+    function for the trajectory integrator, so the mission-sizing model and the gateway read
+    the table without loading numba and get the same numbers bit for bit.
     """
-    z0, step, last, (_, log_rho, temp, sound, log_mfp) = _rows()
+    z0 = table[0, 0]
+    step = table[0, 1] - z0
+    last = table.shape[1] - 1
     if altitude_m <= z0:
-        return (math.exp(log_rho[0]), temp[0], sound[0], math.exp(log_mfp[0]))
+        return (math.exp(table[1, 0]), table[2, 0], table[3, 0], math.exp(table[4, 0]))
     u = (altitude_m - z0) / step
     i = int(u)
     if i >= last:
         i = last - 1
     w = u - i  # > 1 above the table: log quantities extrapolate linearly
-    rho = log_rho[i] + w * (log_rho[i + 1] - log_rho[i])
-    mfp = log_mfp[i] + w * (log_mfp[i + 1] - log_mfp[i])
+    log_rho = table[1, i] + w * (table[1, i + 1] - table[1, i])
+    log_mfp = table[4, i] + w * (table[4, i + 1] - table[4, i])
     if w > 1.0:
         w = 1.0
-    return (math.exp(rho), temp[i] + w * (temp[i + 1] - temp[i]),
-            sound[i] + w * (sound[i + 1] - sound[i]), math.exp(mfp))
+    temperature = table[2, i] + w * (table[2, i + 1] - table[2, i])
+    sound = table[3, i] + w * (table[3, i + 1] - table[3, i])
+    return math.exp(log_rho), temperature, sound, math.exp(log_mfp)
+
+
+def atmosphere(altitude_m: float) -> tuple[float, float, float, float]:
+    """:func:`interpolate` on the cached table, as Python floats."""
+    rho, temperature, sound, mfp = interpolate(atmosphere_table(), float(altitude_m))
+    return float(rho), float(temperature), float(sound), float(mfp)
 
 
 def density(altitude_m: float) -> float:
     """Density at one altitude, m -> kg/m^3."""
-    return atmosphere(float(altitude_m))[0]
+    return atmosphere(altitude_m)[0]
 
 
 def properties(altitude_m: float) -> dict[str, float]:
     """All four quantities at one altitude (m)."""
-    rho, temperature, sound, mfp = atmosphere(float(altitude_m))
-    return {
-        "density_kg_m3": float(rho),
-        "temperature_k": float(temperature),
-        "speed_of_sound_m_s": float(sound),
-        "mean_free_path_m": float(mfp),
-    }
+    rho, temperature, sound, mfp = atmosphere(altitude_m)
+    return {"density_kg_m3": rho, "temperature_k": temperature, "speed_of_sound_m_s": sound,
+            "mean_free_path_m": mfp}
