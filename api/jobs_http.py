@@ -91,7 +91,8 @@ async def wait_for(settings: Settings, job_id: str, seconds: float) -> None:
     deadline = time.monotonic() + seconds
     pause = 0.02
     while time.monotonic() < deadline:
-        if await run_in_threadpool(_status, settings, job_id) in FINAL_STATUSES:
+        job = await run_in_threadpool(_read, settings, job_id, None)
+        if job is not None and job.status in FINAL_STATUSES:
             return
         await asyncio.sleep(min(pause, max(0.0, deadline - time.monotonic())))
         pause = min(pause * 1.5, 0.25)
@@ -132,13 +133,7 @@ async def check_against_materials(settings: Settings, check, body) -> None:
 
 # Each runs in the thread pool with a session of its own (the event loop never blocks on I/O).
 
-def _status(settings: Settings, job_id: str) -> str | None:
-    with session_scope(settings) as session:
-        job = jobs.get_job(session, job_id)
-        return job.status if job else None
-
-
-def _read(settings: Settings, job_id: str, kind: str | tuple[str, ...]):
+def _read(settings: Settings, job_id: str, kind: str | tuple[str, ...] | None):
     with session_scope(settings) as session:
         return jobs.get_job(session, job_id, kind)
 

@@ -52,9 +52,10 @@ def run() -> list[dict]:
         t0 = time.perf_counter()
         a = evaluate_demise(ctx, d, design_layout(ctx, d))  # each half sizes its design once
         t1 = time.perf_counter()
-        b = evaluate_survivability(ctx, d, design_layout(ctx, d))
+        layout = design_layout(ctx, d)
+        b = evaluate_survivability(ctx, d, layout)
         t2 = time.perf_counter()
-        json.dumps(combine(ctx, d, a, b))
+        json.dumps(combine(ctx, d, layout, a, b))
         t3 = time.perf_counter()
         dem.append(t1 - t0)
         sur.append(t2 - t1)

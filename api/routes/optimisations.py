@@ -71,8 +71,7 @@ def get_generations(job_id: str, session: SessionDep) -> dict:
                                             409: {"description": "already finished"}})
 def delete_optimisation(job_id: str, session: SessionDep) -> Response:
     job = existing_job(session, job_id, KIND_OPTIMISATION)
-    if not jobs.request_cancel(session, job_id):
+    if not jobs.request_cancel(session, job_id):  # commits
         raise HTTPException(409, f"the optimisation is {job.status} already")
-    session.commit()
     session.refresh(job)
     return job_response(job, f"{router.prefix}/{job_id}", status_code=202)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Any, Callable
+from typing import Any
 
 from sqlalchemy import Connection, and_, bindparam, case, select, update
 
@@ -24,10 +24,8 @@ from services.optimisation.job_problem import JobProblem, job_problem
 from services.platform.db import session_scope
 from services.platform.orm import (FINAL_STATUSES, Document, EvaluationTask, Job,
                                    OptimisationGeneration, UTCDateTime, utcnow)
-from services.platform.queue import OPTIMISATION_STEP
+from services.platform.queue import OPTIMISATION_STEP, Send
 from services.platform.settings import Settings
-
-Send = Callable[..., None]  # send(task_name, *args)
 
 _jobs, _generations = Job.__table__, OptimisationGeneration.__table__
 _tasks = EvaluationTask.__table__

@@ -24,7 +24,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-from typing import Callable
 
 from sqlalchemy import Connection, and_, bindparam, func, insert, select, update
 from sqlalchemy.orm import Session
@@ -39,15 +38,13 @@ from services.platform import jobs
 from services.platform.db import session_scope
 from services.platform.orm import (FINAL_STATUSES, EvaluationTask, Job, JSONType,
                                    OptimisationGeneration, UTCDateTime, utcnow)
-from services.platform.queue import EVALUATE_TASKS
+from services.platform.queue import EVALUATE_TASKS, Send
 from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
 
 #: The two halves of a design's evaluation, each on its own queue.
 HALVES = tuple(EVALUATE_TASKS)
-
-Send = Callable[..., None]  # send(task_name, *args)
 
 # Built once, run as Core on the session's connection: composing SQLAlchemy expressions and
 # loading ORM objects cost more CPU than PostgreSQL takes to run the statements (SERVICE.md 5
@@ -285,8 +282,9 @@ def _fitness(connection: Connection, p: JobProblem, job_id: str,
 def _rows(connection: Connection, p: JobProblem, genes: list[list[float]]) -> list[dict]:
     designs = {d.key(): d for d in p.designs(genes)}
     cache = halves(connection, p.key, designs)
-    return [problem.combine(p.context, d, *cache[k]) for k, d in designs.items()
-            if k in cache and None not in cache[k]]
+    ctx = p.context
+    return [problem.combine(ctx, d, problem.design_layout(ctx, d), *cache[k])
+            for k, d in designs.items() if k in cache and None not in cache[k]]
 
 
 def _finish(session: Session, p: JobProblem, job_id: str, generation: int,

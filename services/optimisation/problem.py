@@ -43,7 +43,7 @@ output; JSON-able dicts)::
     layout = design_layout(ctx, design)               # sized and placed once
     d = evaluate_demise(ctx, design, layout)          # one fragment trajectory
     s = evaluate_survivability(ctx, design, layout)   # PNP of the n tanks
-    r = combine(ctx, design, d, s)                    # the record below
+    r = combine(ctx, design, layout, d, s)            # the record below
     r == evaluate_design(scenario, materials, design)
 
 ``combine`` returns the ``demisurv evaluate`` fields ``feasible,
@@ -294,11 +294,11 @@ def scored_fitness(scenario: Scenario, lmf: float | None, violation: float,
     return [ranked(lmf, o.lmf_resolution), ranked(pnp, o.pnp_resolution), violation]
 
 
-def combine(ctx: ProblemContext, design: Design, demise_half: Mapping[str, Any],
-            survivability_half: Mapping[str, Any]) -> dict:
-    """The evaluated design: the ``demisurv evaluate`` fields, the variables, ``objectives``
-    [LMF, PNP] (maximised) and ``constraint_violation`` (module docstring)."""
-    layout = design_layout(ctx, design)
+def combine(ctx: ProblemContext, design: Design, layout: TankLayout,
+            demise_half: Mapping[str, Any], survivability_half: Mapping[str, Any]) -> dict:
+    """The evaluated design (its ``layout`` is :func:`design_layout`'s): the ``demisurv
+    evaluate`` fields, the variables, ``objectives`` [LMF, PNP] (maximised) and
+    ``constraint_violation`` (module docstring)."""
     fits = layout.fits
     if fits and not survivability_half.get("feasible"):
         raise ValueError(f"design {design.key()} fits but its survivability half says it does "
@@ -332,5 +332,5 @@ def evaluate_design(scenario: Scenario, materials: Mapping[str, Material] | None
     """Both halves and :func:`combine` in this process (CLI ``demisurv evaluate``, local runs)."""
     ctx = problem_context(scenario, materials)
     layout = design_layout(ctx, design)
-    return combine(ctx, design, evaluate_demise(ctx, design, layout),
+    return combine(ctx, design, layout, evaluate_demise(ctx, design, layout),
                    evaluate_survivability(ctx, design, layout))

@@ -6,17 +6,14 @@ finishes with the same front: evaluation tasks outstanding for longer than
 from __future__ import annotations
 
 from datetime import timedelta
-from typing import Callable
 
 from sqlalchemy import select
 
 from services.optimisation.job_input import KINDS
 from services.platform.db import session_scope
 from services.platform.orm import EvaluationTask, Job, OptimisationGeneration, utcnow
-from services.platform.queue import EVALUATE_TASKS, OPTIMISATION_STEP
+from services.platform.queue import EVALUATE_TASKS, OPTIMISATION_STEP, Send
 from services.platform.settings import Settings
-
-Send = Callable[..., None]  # send(task_name, *args)
 
 
 def reconcile(settings: Settings, send: Send, stale_s: float | None = None) -> dict[str, int]:

@@ -38,7 +38,6 @@ def make_engine(url: str, pool_size: int, redoable: bool = False) -> Engine:
         return engine
     # The pool holds as many connections as the gateway's thread pool runs requests: with fewer,
     # overflow connections are opened and closed per request, which costs ~5 ms each.
-    pool = pool_size
     if redoable:
         # See session_scope(redoable=True): commits that return before their WAL record is on
         # disk, and no ping per checkout (a connection the server dropped fails its task, which
@@ -46,10 +45,10 @@ def make_engine(url: str, pool_size: int, redoable: bool = False) -> Engine:
         # writes and reads a generation's 27 kB of genes and RNG state in 0.2 ms (json: 2 ms);
         # what it writes is checked finite where it is made (optimiser, evaluate_chunk), as
         # orjson would write NaN as null.
-        return create_engine(url, pool_size=pool, max_overflow=pool,
+        return create_engine(url, pool_size=pool_size, max_overflow=pool_size,
                              connect_args={"options": "-c synchronous_commit=off"},
                              json_serializer=_dumps, json_deserializer=orjson.loads)
-    return create_engine(url, pool_pre_ping=True, pool_size=pool, max_overflow=pool)
+    return create_engine(url, pool_pre_ping=True, pool_size=pool_size, max_overflow=pool_size)
 
 
 def get_engine(settings: Settings, redoable: bool = False) -> Engine:

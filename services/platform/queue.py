@@ -6,6 +6,8 @@ a misspelt queue fails loudly instead of creating a queue nobody consumes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from celery import Celery
 from kombu import Connection, Exchange, Queue
 
@@ -33,6 +35,11 @@ TASKS = {
 }
 #: An optimisation's evaluation task of each half (a design's halves run on their own queues).
 EVALUATE_TASKS = {"demise": EVALUATE_DEMISE, "survivability": EVALUATE_SURVIVABILITY}
+
+
+#: How the optimisation's steps and tasks send the next messages: ``send(task_name, *args)``
+#: (the workers bind :func:`send` to their Celery app; tests may record the calls instead).
+Send = Callable[..., None]
 
 
 class UnknownTask(LookupError):

@@ -7,13 +7,13 @@ import pytest
 
 from services.optimisation.design import (Design, decode, design_space, encode, parse_design,
                                           variable_bounds)
+from services.optimisation.optimiser import Bounds
 
 
 def gene_space(scenario):
     """The optimiser's gene bounds: integer variables widened by 0.5 on each side."""
-    lower, upper, integer = variable_bounds(scenario)
-    return ([lo - 0.5 if i else lo for lo, i in zip(lower, integer)],
-            [hi + 0.5 if i else hi for hi, i in zip(upper, integer)], integer)
+    bounds = Bounds(*variable_bounds(scenario))
+    return bounds.gene_lower, bounds.gene_upper, bounds.is_integer
 
 
 def test_variable_bounds_are_the_first_and_last_choice_of_each_variable(scenario):
@@ -23,10 +23,7 @@ def test_variable_bounds_are_the_first_and_last_choice_of_each_variable(scenario
 
 def test_gene_bounds_widen_integer_genes_by_half_a_step(scenario):
     # MODELS.md 6.5: integer variables real-coded, bounds widened by 0.5 on each side
-    from services.optimisation.optimiser import Bounds
-
-    bounds = Bounds(*variable_bounds(scenario))
-    lower, upper, integer = bounds.gene_lower, bounds.gene_upper, bounds.is_integer
+    lower, upper, integer = gene_space(scenario)
     assert lower == [-0.5, 0.5, 0.5, -0.5]
     assert upper == [2.5, 3.5, 5.0, 1.5]
     assert integer == [True, True, False, True]

@@ -161,7 +161,8 @@ def test_combine_of_the_halves_equals_evaluate_design(ctx):
     for d in (Design("Al-6061-T6", 1, 0.8, "sphere"), Design("Ti-6Al-4V", 3, 4.0, "cylinder")):
         dem = json.loads(json.dumps(evaluate_demise(ctx, d)))  # as through a queue
         sur = json.loads(json.dumps(evaluate_survivability(ctx, d)))
-        assert combine(ctx, d, dem, sur) == evaluate_design(ctx.scenario, ctx.materials, d)
+        assert combine(ctx, d, design_layout(ctx, d), dem, sur) == \
+            evaluate_design(ctx.scenario, ctx.materials, d)
 
 
 def test_infeasible_layout_is_reported_and_never_evaluated(materials, monkeypatch):
@@ -176,7 +177,7 @@ def test_infeasible_layout_is_reported_and_never_evaluated(materials, monkeypatc
     monkeypatch.setattr(tp, "component_penetration", boom)
     dem, sur = evaluate_demise(ctx, d), evaluate_survivability(ctx, d)
     assert dem["feasible"] is False and sur["feasible"] is False
-    r = combine(ctx, d, dem, sur)
+    r = combine(ctx, d, design_layout(ctx, d), dem, sur)
     assert r["feasible"] is False and r["constraint_violation"] > 0
     assert r["liquid_mass_fraction"] is None and r["probability_of_no_penetration"] is None
     assert r["objectives"] == [0.0, 0.0]
