@@ -89,6 +89,7 @@ from services.optimisation.scenario import (Scenario, canonical_json, material_p
 from services.platform.cache import LRUCache
 from services.platform.errors import InputError
 
+
 @dataclass
 class ProblemContext:
     """What every evaluation of a scenario shares. The survivability scenario (flux elements)
