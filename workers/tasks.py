@@ -3,11 +3,14 @@ only for transient errors (database or broker away); model errors are recorded o
 
 from __future__ import annotations
 
-from services.analyses.runner import (TRANSIENT_ERRORS, compute_casualty, compute_mission_sweep,
-                                      compute_reentry, compute_survivability, guarded, run_job)
-from services.analyses import campaign_jobs
+from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_REENTRY,
+                                      KIND_SURVIVABILITY, TRANSIENT_ERRORS, compute_casualty,
+                                      compute_mission_sweep, compute_reentry,
+                                      compute_survivability, guarded, run_job)
+from services.analyses import campaign_jobs, reconcile as job_reconciler
 from services.optimisation import evaluation, orchestrator, reconcile as reconciler
-from services.platform import queue
+from services.platform import leases, queue
+from services.platform.db import session_scope
 from workers.celery_app import app, settings
 
 RETRY = {"autoretry_for": TRANSIENT_ERRORS, "retry_backoff": True, "retry_backoff_max": 60,
@@ -20,22 +23,22 @@ def _send(task_name: str, *args) -> None:
 
 @app.task(name=queue.MISSION_SWEEP, **RETRY)
 def mission_sweep(job_id: str) -> None:
-    run_job(settings, job_id, compute_mission_sweep)
+    run_job(settings, job_id, KIND_MISSION_SWEEP, compute_mission_sweep)
 
 
 @app.task(name=queue.REENTRY_ANALYSIS, **RETRY)
 def reentry_analysis(job_id: str) -> None:
-    run_job(settings, job_id, compute_reentry)
+    run_job(settings, job_id, KIND_REENTRY, compute_reentry)
 
 
 @app.task(name=queue.CASUALTY_ASSESSMENT, **RETRY)
 def casualty_assessment(job_id: str) -> None:
-    run_job(settings, job_id, compute_casualty)
+    run_job(settings, job_id, KIND_CASUALTY, compute_casualty)
 
 
 @app.task(name=queue.SURVIVABILITY_ANALYSIS, **RETRY)
 def survivability_analysis(job_id: str) -> None:
-    run_job(settings, job_id, compute_survivability)
+    run_job(settings, job_id, KIND_SURVIVABILITY, compute_survivability)
 
 
 @app.task(name=queue.OPTIMISATION_STEP, **RETRY)
@@ -70,4 +73,8 @@ def campaign_chunk(job_id: str, chunk: int) -> None:
 
 @app.task(name=queue.RECONCILE, ignore_result=True)
 def reconcile() -> dict:
-    return reconciler.reconcile(settings, _send) | campaign_jobs.reconcile(settings, _send)
+    with session_scope(settings) as session:
+        survey = leases.survey(settings, session.connection())
+    return (reconciler.reconcile(settings, _send, survey)
+            | campaign_jobs.reconcile(settings, _send, survey)
+            | job_reconciler.reconcile(settings, _send, survey))

@@ -11,8 +11,9 @@
   transaction, stores their records, flips its ``done`` flag and counts its wave down; the
   chunk that reaches 0 marks the wave evaluated and sends the step for the next. A chunk
   delivered twice counts once; a chunk killed midway leaves nothing but an undone chunk.
-* :func:`reconcile` (the orchestrator's beat): re-sends the chunks of a running campaign that
-  have been outstanding for ``reconcile_stale_s`` and a lost step.
+* :func:`reconcile` (the orchestrator's beat): re-sends the chunks of a running campaign whose
+  worker died or whose message was lost (their leases tell, services.platform.leases), and a
+  lost step.
 
 The records are keyed by sample index, never by arrival order, and sample k's inputs depend on
 (seed, k) only: the result is the same bit for bit however many workers ran it and however it
@@ -24,7 +25,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-from datetime import timedelta
 
 from sqlalchemy import and_, bindparam, case, func, insert, select, update
 from sqlalchemy.exc import IntegrityError
@@ -32,7 +32,7 @@ from sqlalchemy.orm import Session
 
 from services.analyses import campaign as C
 from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig
-from services.platform import jobs
+from services.platform import jobs, leases
 from services.platform.cache import LRUCache
 from services.platform.db import session_scope
 from services.platform.materials import materials as material_database
@@ -170,7 +170,14 @@ def _finish(session: Session, campaign: C.Campaign, job_id: str, done: int) -> N
 
 
 def run_chunk(settings: Settings, job_id: str, chunk: int, send: Send) -> None:
-    """Compute and record one chunk; hand off if it was its wave's last (module docstring)."""
+    """Compute and record one chunk, under its lease; hand off if it was its wave's last
+    (module docstring)."""
+    with leases.hold(settings, leases.campaign_chunk_unit(job_id, chunk)) as attempts:
+        if attempts is not None:  # else done already (a redelivery), or running elsewhere
+            _run_chunk(settings, job_id, chunk, send)
+
+
+def _run_chunk(settings: Settings, job_id: str, chunk: int, send: Send) -> None:
     started = time.perf_counter()
     ids = {"p_job_id": job_id, "p_chunk": chunk}
     with session_scope(settings, redoable=True) as session:
@@ -198,10 +205,10 @@ def run_chunk(settings: Settings, job_id: str, chunk: int, send: Send) -> None:
         send(CAMPAIGN_STEP, job_id, row.wave + 1)
 
 
-def reconcile(settings: Settings, send: Send, stale_s: float | None = None) -> dict[str, int]:
-    """Re-send what running campaigns are missing: stale chunks, lost steps."""
-    stale_s = settings.reconcile_stale_s if stale_s is None else stale_s
-    cutoff = utcnow() - timedelta(seconds=stale_s)
+def reconcile(settings: Settings, send: Send, survey: leases.Survey) -> dict[str, int]:
+    """Re-send what running campaigns are missing: chunks whose worker died or whose message
+    was lost (services.platform.leases), lost steps; fail a campaign whose chunk killed its
+    worker ``max_task_attempts`` times."""
     counts = {"campaign_chunks": 0, "campaign_steps": 0}
     with session_scope(settings, redoable=True) as session:
         active = session.scalars(select(Job).where(
@@ -210,22 +217,32 @@ def reconcile(settings: Settings, send: Send, stale_s: float | None = None) -> d
             latest = session.scalars(select(CampaignWave).where(CampaignWave.job_id == job.id)
                                      .order_by(CampaignWave.wave.desc()).limit(1)).first()
             if job.cancel_requested or latest is None:
-                if job.updated_at < cutoff:
+                if survey.due(job.id, job.updated_at):
                     send(CAMPAIGN_STEP, job.id, 0 if latest is None else latest.wave + 1)
                     counts["campaign_steps"] += 1
                 continue
             if latest.status == "evaluated":
-                if (latest.evaluated_at or latest.created_at) < cutoff:
+                if survey.due(job.id, latest.evaluated_at or latest.created_at):
                     send(CAMPAIGN_STEP, job.id, latest.wave + 1)
                     counts["campaign_steps"] += 1
                 continue
-            stale = session.scalars(select(CampaignChunk).where(
+            outstanding = session.scalars(select(CampaignChunk).where(
                 CampaignChunk.job_id == job.id, CampaignChunk.wave == latest.wave,
-                CampaignChunk.done.is_(False), CampaignChunk.sent_at < cutoff)).all()
-            for chunk in stale:
-                chunk.sent_at = utcnow()
+                CampaignChunk.done.is_(False))).all()
+            again = []
+            for chunk in outstanding:
+                unit = leases.campaign_chunk_unit(job.id, chunk.chunk)
+                state = survey.verdict(unit, job.id, chunk.sent_at, chunk.started_at)
+                if state == leases.DIED and chunk.attempts >= settings.max_task_attempts:
+                    jobs.fail_job(session, job.id, "WorkerLost",
+                                  leases.died_reason(unit, chunk.attempts))
+                    again = []
+                    break
+                if state in (leases.DIED, leases.LOST):
+                    chunk.sent_at = survey.now
+                    again.append(chunk.chunk)
             session.commit()
-            for chunk in stale:
-                send(CAMPAIGN_CHUNK, job.id, chunk.chunk)
+            for chunk in again:
+                send(CAMPAIGN_CHUNK, job.id, chunk)
                 counts["campaign_chunks"] += 1
     return counts

@@ -16,9 +16,10 @@ from kombu.exceptions import OperationalError as BrokerUnavailable
 from sqlalchemy.exc import OperationalError
 
 from models.materials import Material
-from services.platform import jobs
+from services.platform import jobs, leases
 from services.platform.db import session_scope
 from services.platform.materials import materials as material_database
+from services.platform.orm import Job
 from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
@@ -44,12 +45,24 @@ class Outcome:
 Compute = Callable[[dict, Mapping[str, Material], Callable[[dict], None], Settings], Outcome]
 
 
-def run_job(settings: Settings, job_id: str, compute: Compute) -> None:
-    with session_scope(settings) as session:
-        job = jobs.start_job(session, job_id)
-        if job is None:  # finished already (a redelivered task) or unknown
-            log.info("job %s is not runnable; skipping", job_id)
+def run_job(settings: Settings, job_id: str, kind: str, compute: Compute) -> None:
+    """Run a single-task job under its lease (services.platform.leases); a job whose worker
+    died ``max_task_attempts`` times fails with the reason instead of running again."""
+    with leases.hold(settings, leases.job_unit(job_id, kind)) as attempts:
+        if attempts is None:  # finished already, running elsewhere (a duplicate), or unknown
+            log.info("job %s is not runnable here; skipping", job_id)
             return
+        if attempts > settings.max_task_attempts:  # redelivered after its worker died
+            with session_scope(settings) as session:
+                jobs.fail_job(session, job_id, "WorkerLost", leases.died_reason(
+                    leases.job_unit(job_id, kind), attempts - 1))
+            return
+        _run(settings, job_id, compute)
+
+
+def _run(settings: Settings, job_id: str, compute: Compute) -> None:
+    with session_scope(settings) as session:
+        job = session.get(Job, job_id)
         try:
             table = material_database(session, settings)
             outcome = compute(job.input, table, lambda p: jobs.set_progress(session, job_id, p),

@@ -21,6 +21,7 @@ from services.optimisation import problem
 from services.optimisation.design import Design
 from services.optimisation.design_cache import score_of, store_halves
 from services.optimisation.job_problem import JobProblem, job_problem
+from services.platform import leases
 from services.platform.db import session_scope
 from services.platform.orm import (FINAL_STATUSES, Document, EvaluationTask, Job,
                                    OptimisationGeneration, UTCDateTime, utcnow)
@@ -85,6 +86,13 @@ def evaluate_chunk(settings: Settings, job_id: str, generation: int, half: str, 
                    send: Send) -> None:
     """Evaluate one half of a chunk of designs, record it, and hand off if it was the last:
     one transaction, so a task killed midway leaves nothing behind but an undone task."""
+    with leases.hold(settings, leases.evaluation_unit(job_id, generation, half, chunk)) as started:
+        if started is not None:  # else done already (a redelivery), or running elsewhere
+            _evaluate_chunk(settings, job_id, generation, half, chunk, send)
+
+
+def _evaluate_chunk(settings: Settings, job_id: str, generation: int, half: str, chunk: int,
+                    send: Send) -> None:
     ids = {"p_job_id": job_id, "p_generation": generation, "p_kind": half, "p_chunk": chunk}
     with session_scope(settings, redoable=True) as session:
         connection = session.connection()

@@ -26,6 +26,7 @@ import math
 import time
 
 from sqlalchemy import Connection, and_, bindparam, func, insert, select, update
+from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from services.optimisation import optimiser, problem
@@ -86,6 +87,8 @@ def step(settings: Settings, job_id: str, generation: int, send: Send) -> None:
         _step(settings, job_id, generation, send)
     except NotReady as exc:
         log.info("%s; skipping", exc)
+    except IntegrityError:  # a duplicate step, running beside this one, wrote the record first
+        log.info("generation %s of job %s written by another step; skipping", generation, job_id)
 
 
 def _step(settings: Settings, job_id: str, generation: int, send: Send) -> None:

@@ -6,7 +6,7 @@ import uuid
 from datetime import datetime, timezone
 
 from sqlalchemy import (JSON, Boolean, CheckConstraint, DateTime, Float, ForeignKey, Index, Integer,
-                        LargeBinary, String)
+                        LargeBinary, String, text)
 from sqlalchemy.dialects.postgresql import JSONB
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 from sqlalchemy.types import TypeDecorator
@@ -55,6 +55,7 @@ class Job(Base):
             name="ck_jobs_status"),
         Index("ix_jobs_kind_status", "kind", "status"),
         Index("ix_jobs_created_at", "created_at"),
+        Index("ix_jobs_status_updated_at", "status", "updated_at"),
     )
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
@@ -156,6 +157,8 @@ class EvaluationTask(Base):
     ``done`` flips once, so a task delivered twice counts once towards the hand-off."""
 
     __tablename__ = "evaluation_tasks"
+    __table_args__ = (Index("ix_evaluation_tasks_outstanding", "job_id",
+                            postgresql_where=text("NOT done"), sqlite_where=text("NOT done")),)
 
     job_id: Mapped[str] = mapped_column(String(36), ForeignKey("jobs.id", ondelete="CASCADE"),
                                         primary_key=True)
@@ -166,6 +169,9 @@ class EvaluationTask(Base):
     design_keys: Mapped[list] = mapped_column(Document)
     done: Mapped[bool] = mapped_column(Boolean, default=False)
     sent_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
+    #: starts (model executions): counted by the lease that runs it (services.platform.leases)
+    attempts: Mapped[int] = mapped_column(Integer, default=0, server_default="0")
+    started_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
     finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
     compute_s: Mapped[float | None] = mapped_column(Float, nullable=True)
     #: its half's score per design key, [LMF, violation, casualty area] or PNP: the ones sent with it (a
@@ -228,6 +234,9 @@ class CampaignChunk(Base):
     samples: Mapped[int] = mapped_column(Integer)
     done: Mapped[bool] = mapped_column(Boolean, default=False)
     sent_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
+    #: starts (model executions): counted by the lease that runs it (services.platform.leases)
+    attempts: Mapped[int] = mapped_column(Integer, default=0, server_default="0")
+    started_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
     finished_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
     #: model seconds, and seconds inside the task (model, sampling and database)
     compute_s: Mapped[float | None] = mapped_column(Float, nullable=True)

@@ -134,6 +134,39 @@ def send(app: Celery, task_name: str, *args) -> None:
     app.send_task(task_name, args=list(args), queue=queue, routing_key=queue)
 
 
+class BrokerContents:
+    """What the broker's queues hold now, read once when first asked (Redis; other brokers:
+    cannot tell). The reconciler asks whether a job has any message queued before it sends a
+    task whose message may be lost: a job id in a message's headers (``argsrepr``) is in the
+    queue's list as plain text."""
+
+    #: kombu's Redis transport keeps a queue's priorities 3, 6 and 9 in lists of their own
+    _PRIORITY_SUFFIXES = ("", "\x06\x163", "\x06\x166", "\x06\x169")
+
+    def __init__(self, settings: Settings):
+        self._settings, self._blob = settings, None
+
+    def holds_job(self, job_id: str) -> bool | None:
+        if not self._settings.broker_url.startswith("redis"):
+            return None
+        if self._blob is None:
+            import redis
+
+            client = redis.Redis.from_url(self._settings.broker_url,
+                                          socket_timeout=self._settings.broker_connect_timeout_s)
+            try:
+                with client.pipeline(transaction=False) as pipe:
+                    for name in QUEUES:
+                        for suffix in self._PRIORITY_SUFFIXES:
+                            pipe.lrange(name + suffix, 0, -1)
+                    self._blob = b"\n".join(m for ms in pipe.execute() for m in ms)
+            except redis.RedisError:
+                self._blob = b""  # the broker is away: whatever it held is not coming
+            finally:
+                client.close()
+        return job_id.encode() in self._blob
+
+
 def ping_broker(settings: Settings) -> None:
     """Raise if the broker cannot be reached within the connect timeout."""
     with Connection(settings.broker_url, transport_options=transport_options(settings),

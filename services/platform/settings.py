@@ -49,10 +49,41 @@ class Settings(BaseSettings):
     dispatch_cached_designs: bool = Field(
         False, description="send every design to the queues even when the cache has it (the "
         "tasks then run no model): measures the queue's own overhead; make bench only")
-    reconcile_interval_s: float = Field(5.0, gt=0, description="how often the orchestrator's "
+    reconcile_interval_s: float = Field(1.0, gt=0, description="how often the orchestrator's "
                                         "beat looks for what running jobs are missing")
-    reconcile_stale_s: float = Field(30.0, gt=0, description="an evaluation task outstanding "
-                                     "for longer than this is sent again")
+    reconcile_lost_s: float = Field(
+        3.0, gt=0, description="a task sent this long ago and not started is sent again when "
+        "its message is not in the broker (Redis): the broker lost it")
+    reconcile_stale_s: float = Field(
+        30.0, gt=0, description="a task sent this long ago and not started is sent again "
+        "whatever the broker holds (a duplicate message does nothing: leases); on SQLite, "
+        "which has no leases, also a task started this long ago and not done")
+    max_task_attempts: int = Field(
+        3, gt=0, description="a task whose worker died this many times while running it "
+        "(killed for memory or time, or crashed) fails its job with the reason instead of "
+        "being sent again")
+    analysis_time_limit_s: float = Field(
+        600.0, gt=0, description="soft time limit of a single-task job (analysis, mission "
+        "sweep): the job fails with SoftTimeLimitExceeded")
+    evaluation_time_limit_s: float = Field(
+        300.0, gt=0, description="soft time limit of an evaluation task or campaign chunk")
+    step_time_limit_s: float = Field(
+        300.0, gt=0, description="soft time limit of an orchestrator or campaign step")
+    hard_time_limit_grace_s: float = Field(
+        30.0, gt=0, description="the worker process is killed this long after a task's soft "
+        "limit (prefork: Celery's time_limit; solo: that many CPU seconds, SIGPROF)")
+    worker_memory_limit_mb: int | None = Field(
+        8192, gt=0, description="address space of each process that runs tasks "
+        "(RLIMIT_AS): a task allocating beyond it gets MemoryError and its job fails with "
+        "the reason; none: unlimited")
+    worker_max_memory_per_child_mb: int | None = Field(
+        2048, gt=0, description="prefork pool only (concurrency > 1): a child whose resident "
+        "memory exceeds this after a task is replaced (Celery worker_max_memory_per_child)")
+    test_fault: str | None = Field(
+        None, pattern=r"^(kill|sleep=\d+(\.\d+)?):[a-z_:]+$", description="test-only fault "
+        "injection: 'kill:<unit>' makes the worker SIGKILL itself when it starts such a task, "
+        "'sleep=S:<unit>' sleeps S seconds in it; units: the job kinds (reentry_analysis, "
+        "...), evaluation:demise, evaluation:survivability, campaign_chunk. Never in production")
     max_campaign_samples: int = Field(100000, gt=0, description="the most samples a re-entry "
                                       "campaign may ask for")
     campaign_pilot_samples: int = Field(

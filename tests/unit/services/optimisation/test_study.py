@@ -214,16 +214,25 @@ def test_cancelling_a_study_cancels_its_waiting_cells_and_asks_its_running_ones_
 
 
 def test_the_reconciler_sends_no_waiting_cell_and_releases_cells_a_failed_one_left(settings):
+    from datetime import timedelta
+
     from services.optimisation.reconcile import reconcile
+    from services.platform.leases import Survey
+    from services.platform.orm import utcnow
+    from services.platform.queue import BrokerContents
+
+    def survey(later_s: float) -> Survey:
+        return Survey(settings, None, BrokerContents(settings),
+                      utcnow() + timedelta(seconds=later_s))
 
     study_id = _study(settings, cells=4, running=2)
     sent = []
-    # every first step "lost": stale at once; only the two released cells are sent again
-    counts = reconcile(settings, lambda *args: sent.append(args), stale_s=-1)
+    # every first step "lost": stale an hour on; only the two released cells are sent again
+    counts = reconcile(settings, lambda *args: sent.append(args), survey(3600))
     with session_scope(settings) as session:
         rows = cell_jobs(session, study_id)
         assert counts["steps"] == 2 and {args[1] for args in sent} == {rows[0].id, rows[1].id}
         jobs.fail_job(session, rows[0].id, "X", "a model error")
     sent.clear()
-    counts = reconcile(settings, lambda *args: sent.append(args), stale_s=3600)
+    counts = reconcile(settings, lambda *args: sent.append(args), survey(0))
     assert counts["cells"] == 1 and [args[1:] for args in sent] == [(rows[2].id, 0)]
