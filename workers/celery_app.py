@@ -6,7 +6,9 @@ the tasks pass them down to services.
 
 from services.platform.queue import make_celery
 from services.platform.settings import get_settings
+from workers import limits
 
 settings = get_settings()
 app = make_celery(settings)
 app.conf.imports = ("workers.tasks",)
+limits.install(settings)

@@ -12,36 +12,40 @@ from services.optimisation import evaluation, orchestrator, reconcile as reconci
 from services.platform import leases, queue
 from services.platform.db import session_scope
 from workers.celery_app import app, settings
+from workers.limits import time_limits
 
 RETRY = {"autoretry_for": TRANSIENT_ERRORS, "retry_backoff": True, "retry_backoff_max": 60,
          "max_retries": 8}
+ANALYSIS = RETRY | time_limits(settings, "analysis")
+EVALUATION = RETRY | time_limits(settings, "evaluation")
+STEP = RETRY | time_limits(settings, "step")
 
 
 def _send(task_name: str, *args) -> None:
     queue.send(app, task_name, *args)
 
 
-@app.task(name=queue.MISSION_SWEEP, **RETRY)
+@app.task(name=queue.MISSION_SWEEP, **ANALYSIS)
 def mission_sweep(job_id: str) -> None:
     run_job(settings, job_id, KIND_MISSION_SWEEP, compute_mission_sweep)
 
 
-@app.task(name=queue.REENTRY_ANALYSIS, **RETRY)
+@app.task(name=queue.REENTRY_ANALYSIS, **ANALYSIS)
 def reentry_analysis(job_id: str) -> None:
     run_job(settings, job_id, KIND_REENTRY, compute_reentry)
 
 
-@app.task(name=queue.CASUALTY_ASSESSMENT, **RETRY)
+@app.task(name=queue.CASUALTY_ASSESSMENT, **ANALYSIS)
 def casualty_assessment(job_id: str) -> None:
     run_job(settings, job_id, KIND_CASUALTY, compute_casualty)
 
 
-@app.task(name=queue.SURVIVABILITY_ANALYSIS, **RETRY)
+@app.task(name=queue.SURVIVABILITY_ANALYSIS, **ANALYSIS)
 def survivability_analysis(job_id: str) -> None:
     run_job(settings, job_id, KIND_SURVIVABILITY, compute_survivability)
 
 
-@app.task(name=queue.OPTIMISATION_STEP, **RETRY)
+@app.task(name=queue.OPTIMISATION_STEP, **STEP)
 def optimisation_step(job_id: str, generation: int) -> None:
     guarded(settings, job_id, lambda: orchestrator.step(settings, job_id, generation, _send))
 
@@ -51,27 +55,27 @@ def _evaluate(job_id: str, generation: int, half: str, chunk: int) -> None:
             lambda: evaluation.evaluate_chunk(settings, job_id, generation, half, chunk, _send))
 
 
-@app.task(name=queue.EVALUATE_DEMISE, **RETRY)
+@app.task(name=queue.EVALUATE_DEMISE, **EVALUATION)
 def evaluate_demise(job_id: str, generation: int, half: str, chunk: int) -> None:
     _evaluate(job_id, generation, half, chunk)
 
 
-@app.task(name=queue.EVALUATE_SURVIVABILITY, **RETRY)
+@app.task(name=queue.EVALUATE_SURVIVABILITY, **EVALUATION)
 def evaluate_survivability(job_id: str, generation: int, half: str, chunk: int) -> None:
     _evaluate(job_id, generation, half, chunk)
 
 
-@app.task(name=queue.CAMPAIGN_STEP, **RETRY)
+@app.task(name=queue.CAMPAIGN_STEP, **STEP)
 def campaign_step(job_id: str, wave: int) -> None:
     guarded(settings, job_id, lambda: campaign_jobs.step(settings, job_id, wave, _send))
 
 
-@app.task(name=queue.CAMPAIGN_CHUNK, **RETRY)
+@app.task(name=queue.CAMPAIGN_CHUNK, **EVALUATION)
 def campaign_chunk(job_id: str, chunk: int) -> None:
     guarded(settings, job_id, lambda: campaign_jobs.run_chunk(settings, job_id, chunk, _send))
 
 
-@app.task(name=queue.RECONCILE, ignore_result=True)
+@app.task(name=queue.RECONCILE, ignore_result=True, **time_limits(settings, "step"))
 def reconcile() -> dict:
     with session_scope(settings) as session:
         survey = leases.survey(settings, session.connection())

@@ -172,8 +172,10 @@ def _finish(session: Session, campaign: C.Campaign, job_id: str, done: int) -> N
 def run_chunk(settings: Settings, job_id: str, chunk: int, send: Send) -> None:
     """Compute and record one chunk, under its lease; hand off if it was its wave's last
     (module docstring)."""
-    with leases.hold(settings, leases.campaign_chunk_unit(job_id, chunk)) as attempts:
+    unit = leases.campaign_chunk_unit(job_id, chunk)
+    with leases.hold(settings, unit) as attempts:
         if attempts is not None:  # else done already (a redelivery), or running elsewhere
+            leases.inject_fault(settings, unit)  # test-only (settings.test_fault)
             _run_chunk(settings, job_id, chunk, send)
 
 

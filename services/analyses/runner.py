@@ -57,13 +57,14 @@ def run_job(settings: Settings, job_id: str, kind: str, compute: Compute) -> Non
                 jobs.fail_job(session, job_id, "WorkerLost", leases.died_reason(
                     leases.job_unit(job_id, kind), attempts - 1))
             return
-        _run(settings, job_id, compute)
+        _run(settings, job_id, kind, compute)
 
 
-def _run(settings: Settings, job_id: str, compute: Compute) -> None:
+def _run(settings: Settings, job_id: str, kind: str, compute: Compute) -> None:
     with session_scope(settings) as session:
         job = session.get(Job, job_id)
         try:
+            leases.inject_fault(settings, leases.job_unit(job_id, kind))  # test-only
             table = material_database(session, settings)
             outcome = compute(job.input, table, lambda p: jobs.set_progress(session, job_id, p),
                               settings)

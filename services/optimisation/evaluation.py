@@ -86,8 +86,10 @@ def evaluate_chunk(settings: Settings, job_id: str, generation: int, half: str, 
                    send: Send) -> None:
     """Evaluate one half of a chunk of designs, record it, and hand off if it was the last:
     one transaction, so a task killed midway leaves nothing behind but an undone task."""
-    with leases.hold(settings, leases.evaluation_unit(job_id, generation, half, chunk)) as started:
+    unit = leases.evaluation_unit(job_id, generation, half, chunk)
+    with leases.hold(settings, unit) as started:
         if started is not None:  # else done already (a redelivery), or running elsewhere
+            leases.inject_fault(settings, unit)  # test-only (settings.test_fault)
             _evaluate_chunk(settings, job_id, generation, half, chunk, send)
 
 

@@ -35,6 +35,7 @@ from sqlalchemy.engine import Connection, Engine
 
 from services.platform.db import get_engine
 from services.platform.orm import CampaignChunk, EvaluationTask, Job, utcnow
+from services.platform.queue import BrokerContents
 from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
@@ -82,10 +83,18 @@ def campaign_chunk_unit(job_id: str, chunk: int) -> Unit:
                 (_chunks.c.job_id == job_id, _chunks.c.chunk == chunk))
 
 
+_lease_engines: dict[Engine, Engine] = {}
+
+
 def _lease_engine(settings: Settings) -> Engine:
     # autocommit on the redoable engine: each claim commits on its own, without waiting for the
     # disk (a claim lost in a database crash costs at most a duplicate run, never a wrong one)
-    return get_engine(settings, redoable=True).execution_options(isolation_level="AUTOCOMMIT")
+    engine = get_engine(settings, redoable=True)
+    found = _lease_engines.get(engine)
+    if found is None:
+        found = _lease_engines.setdefault(
+            engine, engine.execution_options(isolation_level="AUTOCOMMIT"))
+    return found
 
 
 def _claim(unit: Unit, now: datetime, postgres: bool):
@@ -116,8 +125,6 @@ def hold(settings: Settings, unit: Unit) -> Iterator[int | None]:
     with engine.connect() as connection:
         attempts = connection.execute(_claim(unit, utcnow(), postgres)).scalar()
         try:
-            if attempts is not None:
-                inject_fault(settings, unit)
             yield attempts
         except BaseException:
             if attempts is not None:
@@ -137,8 +144,9 @@ def _uncount(connection: Connection, unit: Unit) -> None:
 
 
 def inject_fault(settings: Settings, unit: Unit) -> None:
-    """Test-only (settings.test_fault): SIGKILL this process, or sleep, in a unit of the kind
-    named. Off unless the setting is given."""
+    """Test-only (settings.test_fault), called where a unit's work starts: SIGKILL this process,
+    allocate (and free) that many MB, or sleep, in a unit of the kind named. Off unless the
+    setting is given."""
     if not settings.test_fault:
         return
     action, kind = settings.test_fault.split(":", 1)
@@ -147,6 +155,10 @@ def inject_fault(settings: Settings, unit: Unit) -> None:
     if action == "kill":
         log.warning("test_fault: killing this worker in %s", unit.name)
         os.kill(os.getpid(), signal.SIGKILL)
+    if action.startswith("alloc="):
+        log.warning("test_fault: allocating %s MB in %s", action[6:], unit.name)
+        del bytearray(int(action[6:]) * 1024 * 1024)[:]  # calloc'd: untouched pages
+        return
     seconds = float(action.removeprefix("sleep="))
     log.warning("test_fault: sleeping %s s in %s", seconds, unit.name)
     time.sleep(seconds)
@@ -194,7 +206,7 @@ class Survey:
     the broker holds, and the pass's clock."""
     settings: Settings
     running: set[int] | None
-    broker: "BrokerContents"
+    broker: BrokerContents
     now: datetime
 
     def verdict(self, unit: Unit, job_id: str, sent_at: datetime,
@@ -213,6 +225,4 @@ class Survey:
 
 
 def survey(settings: Settings, connection: Connection) -> Survey:
-    from services.platform.queue import BrokerContents
-
     return Survey(settings, held(connection), BrokerContents(settings), utcnow())

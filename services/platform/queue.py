@@ -90,6 +90,9 @@ def celery_config(settings: Settings) -> dict:
         "task_acks_late": True,
         "task_reject_on_worker_lost": True,
         "worker_prefetch_multiplier": 1,
+        # prefork only (workers.limits caps every task process's address space, solo too)
+        "worker_max_memory_per_child": (settings.worker_max_memory_per_child_mb * 1024
+                                        if settings.worker_max_memory_per_child_mb else None),
         # Results live in the database, not in a Celery result backend.
         "task_ignore_result": True,
         "task_serializer": "json",
@@ -120,7 +123,9 @@ def worker_argv(queues: str, concurrency: int, log_level: str, hostname: str,
     pool child and back (1 to 2 ms per task, on an optimisation generation's critical path
     three times). A solo worker killed mid-task leaves its task unacknowledged (acks_late), as
     a killed prefork worker does: Redis redelivers it after the visibility timeout, and the
-    optimisation reconciler re-sends it sooner."""
+    reconciler re-sends it as soon as its lease is gone (services.platform.leases). Celery
+    enforces time limits and ``worker_max_memory_per_child`` in the prefork pool only;
+    workers.limits arms the time limits and the memory cap for the solo pool too."""
     pool = "solo" if concurrency == 1 else "prefork"
     return (["-A", "workers.celery_app", "worker", "-Q", queues, "--pool", pool,
              "--concurrency", str(concurrency), "--loglevel", log_level, "--hostname", hostname]

@@ -73,17 +73,18 @@ class Settings(BaseSettings):
         30.0, gt=0, description="the worker process is killed this long after a task's soft "
         "limit (prefork: Celery's time_limit; solo: that many CPU seconds, SIGPROF)")
     worker_memory_limit_mb: int | None = Field(
-        8192, gt=0, description="address space of each process that runs tasks "
+        4096, gt=0, description="address space of each process that runs tasks "
         "(RLIMIT_AS): a task allocating beyond it gets MemoryError and its job fails with "
         "the reason; none: unlimited")
     worker_max_memory_per_child_mb: int | None = Field(
         2048, gt=0, description="prefork pool only (concurrency > 1): a child whose resident "
         "memory exceeds this after a task is replaced (Celery worker_max_memory_per_child)")
     test_fault: str | None = Field(
-        None, pattern=r"^(kill|sleep=\d+(\.\d+)?):[a-z_:]+$", description="test-only fault "
-        "injection: 'kill:<unit>' makes the worker SIGKILL itself when it starts such a task, "
-        "'sleep=S:<unit>' sleeps S seconds in it; units: the job kinds (reentry_analysis, "
-        "...), evaluation:demise, evaluation:survivability, campaign_chunk. Never in production")
+        None, pattern=r"^(kill|sleep=\d+(\.\d+)?|alloc=\d+):[a-z_:]+$",
+        description="test-only fault injection where a task's work starts: 'kill:<unit>' "
+        "makes the worker SIGKILL itself, 'sleep=S:<unit>' sleeps S seconds, 'alloc=MB:<unit>' "
+        "allocates MB megabytes; units: the job kinds (reentry_analysis, ...), "
+        "evaluation:demise, evaluation:survivability, campaign_chunk. Never in production")
     max_campaign_samples: int = Field(100000, gt=0, description="the most samples a re-entry "
                                       "campaign may ask for")
     campaign_pilot_samples: int = Field(

@@ -7,6 +7,7 @@ a fresh PostgreSQL database (an empty design cache), one worker per queue as in
 docker-compose.yml, and a reconciler that re-sends work outstanding for more than 4 s.
 """
 
+import contextlib
 import json
 import os
 import shutil
@@ -55,9 +56,10 @@ class Redis:
         self.process.stop(signal.SIGKILL)
 
 
-@pytest.fixture(scope="module")
-def fragile_stack(tmp_path_factory):
-    logdir = tmp_path_factory.mktemp("fragile")
+@contextlib.contextmanager
+def private_stack(logdir: Path, **env_changes):
+    """The stack of this module: ``env_changes`` (DEMISURV_ names) change its environment; a
+    value of None removes the variable."""
     admin = create_engine(POSTGRES_ADMIN_URL, isolation_level="AUTOCOMMIT")
     name = f"demisurv_fragile_{uuid.uuid4().hex[:8]}"
     with admin.connect() as c:
@@ -72,7 +74,8 @@ def fragile_stack(tmp_path_factory):
         "DEMISURV_EVALUATION_TASKS_PER_QUEUE": "6",
         "DEMISURV_RECONCILE_INTERVAL_S": "1",
         "DEMISURV_RECONCILE_STALE_S": "4",
-    }
+    } | env_changes
+    env = {k: v for k, v in env.items() if v is not None}
     subprocess.run([DEMISURV, "migrate"], env=env, check=True, capture_output=True, timeout=120)
     port = free_port()
     stack = Stack(base_url=f"http://127.0.0.1:{port}", env=env, database_url=database)
@@ -93,6 +96,12 @@ def fragile_stack(tmp_path_factory):
         with admin.connect() as c:
             c.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
         admin.dispose()
+
+
+@pytest.fixture(scope="module")
+def fragile_stack(tmp_path_factory):
+    with private_stack(tmp_path_factory.mktemp("fragile")) as stack:
+        yield stack
 
 
 def start_and_wait_for_generation(stack, document, generation):

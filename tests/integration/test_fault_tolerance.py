@@ -1,0 +1,262 @@
+"""Every job kind survives its worker killed with SIGKILL and the broker restarted empty, a task
+that kills its worker every time fails its job with the reason, and no work runs twice: not in
+a fault-free run, not when a task is slow but alive (services.platform.leases).
+
+The stack is test_reliability's (a private redis-server, a fresh database, one worker per
+queue) with the default reconciler settings: re-sent within about 5 s means the leases, not
+the 30 s staleness bound, found the work. Faults are injected with the test-only setting
+``DEMISURV_TEST_FAULT`` in the one worker that should suffer them.
+"""
+
+import json
+import signal
+import time
+
+import pytest
+from sqlalchemy import create_engine, text
+
+from tests.integration.conftest import DEMISURV, spawn, wait_until
+from tests.integration.test_campaigns import document as campaign_document
+from tests.integration.test_reliability import ROOT, key, private_stack, scenario
+
+#: generous against a busy 2-core machine; the staleness bound alone would need 30 s more
+RECOVERY_S = 20
+
+REENTRY = json.loads((ROOT / "examples/reentry/reference.json").read_text())
+CASUALTY = json.loads((ROOT / "examples/casualty/reference.json").read_text())
+SURVIVABILITY = json.loads((ROOT / "examples/survivability/six_tanks.json").read_text())
+SWEEP = {"spacecraft_mass_kg": [500, 1000, 2000, 4000], "lifetime_years": [3, 5, 7, 10],
+         "altitude_km": [700, 800]}
+
+#: kind -> (path, body, queue)
+SINGLE = {
+    "mission_sweep": ("/v1/sweeps", SWEEP, "orchestrator"),
+    "reentry_analysis": ("/v1/reentry-analyses", REENTRY, "demise"),
+    "casualty_assessment": ("/v1/casualty-assessments", CASUALTY, "demise"),
+    "survivability_analysis": ("/v1/survivability-analyses", SURVIVABILITY, "survivability"),
+}
+
+
+@pytest.fixture(scope="module")
+def stack(tmp_path_factory):
+    # the default reconciler bounds (test_reliability's stack sets 4 s of staleness)
+    with private_stack(tmp_path_factory.mktemp("faults"), DEMISURV_RECONCILE_STALE_S=None,
+                       DEMISURV_RECONCILE_INTERVAL_S=None) as s:
+        yield s
+
+
+def swap(stack, queue, **env):
+    """Replace the worker of ``queue`` by one with ``env`` added (DEMISURV_ names)."""
+    name = f"worker-{queue}"
+    old = stack.processes.pop(name, None)
+    if old is not None:
+        old.stop()
+    full = stack.env | {f"DEMISURV_{k.upper()}": str(v) for k, v in env.items()}
+    beat = ["--beat"] if queue == "orchestrator" else []
+    worker = spawn(f"{name}-{time.monotonic_ns()}", [DEMISURV, "worker", "--queues", queue,
+                                                     "--name", name] + beat, full, stack.logdir)
+    wait_until(lambda: " ready." in worker.text(), 90, f"{name} ready", [worker])
+    stack.processes[name] = worker
+    return worker
+
+
+def kill(stack, queue):
+    stack.processes.pop(f"worker-{queue}").stop(signal.SIGKILL)
+
+
+def post(stack, path, body) -> str:
+    with stack.client() as c:
+        response = c.post(path, json=body)
+        assert response.status_code == 202, response.text
+        return response.headers["location"]
+
+
+def status(stack, location) -> dict:
+    with stack.client() as c:
+        return c.get(location).json()
+
+
+def finished(stack, location, timeout, what="job finished") -> dict:
+    wait_until(lambda: status(stack, location)["status"] in ("completed", "failed", "cancelled"),
+               timeout, what, list(stack.processes.values()))
+    return status(stack, location)
+
+
+def database(stack):
+    return create_engine(stack.database_url)
+
+
+def outcome(stack, location) -> object:
+    """What a job computed, without its timings: an optimisation's front, a study's summary."""
+    job = status(stack, location)
+    if "/v1/studies/" in location:
+        with stack.client() as c:
+            return [{k: v for k, v in r.items() if k != "job_id"}
+                    for r in c.get(f"{location}/summary").json()]
+    if "/v1/optimisations/" in location:
+        return key(job["result"]["front"])
+    return job["result"]
+
+
+def reference_result(stack, path, body):
+    location = post(stack, path, body)
+    job = finished(stack, location, 240)
+    assert job["status"] == "completed", job.get("error")
+    return outcome(stack, location)
+
+
+@pytest.mark.parametrize("kind", SINGLE)
+def test_a_single_task_job_whose_worker_is_killed_is_sent_again_at_once(stack, kind):
+    path, body, queue = SINGLE[kind]
+    expected = reference_result(stack, path, body)
+    swap(stack, queue, test_fault=f"sleep=3:{kind}")  # the job runs long enough to be killed
+    location = post(stack, path, body)
+    wait_until(lambda: status(stack, location)["status"] == "running", 60, "job running")
+    kill(stack, queue)
+    swap(stack, queue)
+    started = time.monotonic()
+    job = finished(stack, location, 120)
+    assert time.monotonic() - started < RECOVERY_S
+    assert job["status"] == "completed", job["error"]
+    assert job["attempts"] == 2
+    assert outcome(stack, location) == expected
+
+
+@pytest.mark.parametrize("kind", SINGLE)
+def test_a_single_task_job_queued_when_the_broker_restarts_empty_completes(stack, kind):
+    path, body, queue = SINGLE[kind]
+    stack.processes.pop(f"worker-{queue}").stop()  # nobody takes the message: it stays queued
+    location = post(stack, path, body)
+    stack.redis.kill()
+    stack.redis.start()
+    swap(stack, queue)
+    started = time.monotonic()
+    job = finished(stack, location, 120)
+    assert time.monotonic() - started < RECOVERY_S
+    assert job["status"] == "completed", job["error"]
+
+
+def _multi(kind):
+    """(path, body, queue of the victim, fault unit, what to wait for) per multi-task kind."""
+    if kind == "optimisation":
+        return ("/v1/optimisations", scenario(seed=411), "survivability",
+                "evaluation:survivability")
+    if kind == "campaign":
+        return "/v1/reentry-campaigns", campaign_document(samples=600, seed=41), "demise", \
+            "campaign_chunk"
+    study = json.loads((ROOT / "examples/studies/small-study.json").read_text())
+    study["base"]["optimiser"].update(seed=412)
+    return "/v1/studies", study, "demise", "evaluation:demise"
+
+
+@pytest.mark.parametrize("kind", ["optimisation", "campaign", "study"])
+def test_a_multi_task_job_whose_worker_is_killed_is_resumed_at_once(stack, kind):
+    path, body, queue, unit = _multi(kind)
+    expected = reference_result(stack, path, body)
+    swap(stack, queue, test_fault=f"sleep=3:{unit}")
+    location = post(stack, path, body)
+    victim = stack.processes[f"worker-{queue}"]
+    wait_until(lambda: "test_fault: sleeping" in victim.text(), 120, "a task in the victim")
+    kill(stack, queue)
+    swap(stack, queue)
+    started = time.monotonic()
+    job = finished(stack, location, 300)
+    assert time.monotonic() - started < RECOVERY_S + 10
+    assert job["status"] == "completed", job.get("error")
+    assert outcome(stack, location) == expected
+
+
+@pytest.mark.parametrize("kind", ["optimisation", "campaign"])
+def test_a_multi_task_job_whose_messages_the_broker_lost_completes(stack, kind):
+    path, body, _, _ = _multi(kind)
+    stack.processes.pop("worker-orchestrator").stop()  # its first step stays queued
+    location = post(stack, path, body)
+    stack.redis.kill()
+    stack.redis.start()
+    swap(stack, "orchestrator")
+    started = time.monotonic()
+    job = finished(stack, location, 300)
+    assert job["status"] == "completed", job.get("error")
+    assert time.monotonic() - started < RECOVERY_S + 10
+
+
+@pytest.mark.parametrize("kind,path,body,queue,unit", [
+    ("survivability_analysis", "/v1/survivability-analyses", SURVIVABILITY, "survivability",
+     "survivability_analysis"),
+    # a campaign's first wave is one chunk: its one task dies three times
+    ("campaign", "/v1/reentry-campaigns", campaign_document(samples=300, seed=43), "demise",
+     "campaign_chunk"),
+])
+def test_a_task_that_kills_its_worker_every_time_fails_its_job_with_the_reason(
+        stack, kind, path, body, queue, unit):
+    swap(stack, queue, test_fault=f"kill:{unit}")
+    location = post(stack, path, body)
+    deaths = 0
+    try:
+        deadline = time.monotonic() + 180
+        while status(stack, location)["status"] in ("queued", "running"):
+            assert time.monotonic() < deadline, "the job neither failed nor finished"
+            worker = stack.processes[f"worker-{queue}"]
+            if worker.popen.poll() is not None:  # restart it, as compose's restart policy does
+                deaths += 1
+                swap(stack, queue, test_fault=f"kill:{unit}")
+            time.sleep(0.2)
+    finally:
+        swap(stack, queue)
+    job = status(stack, location)
+    assert job["status"] == "failed"
+    assert job["error"]["type"] == "WorkerLost"
+    assert "died 3 times" in job["error"]["message"] and unit in job["error"]["message"]
+    assert deaths >= 3
+    if kind != "campaign":  # a campaign's attempts are its chunks'
+        assert job["attempts"] == 3
+
+
+def test_a_fault_free_optimisation_and_campaign_run_each_task_exactly_once(stack):
+    optimisation = post(stack, "/v1/optimisations", scenario(seed=414) | {})
+    campaign = post(stack, "/v1/reentry-campaigns", campaign_document(samples=2000, seed=42))
+    for location in (optimisation, campaign):
+        assert finished(stack, location, 300)["status"] == "completed"
+    ids = [status(stack, location)["id"] for location in (optimisation, campaign)]
+    with database(stack).connect() as c:
+        tasks = c.execute(text("SELECT attempts FROM evaluation_tasks WHERE job_id = :j"),
+                          {"j": ids[0]}).scalars().all()
+        chunks = c.execute(text("SELECT attempts FROM campaign_chunks WHERE job_id = :j"),
+                           {"j": ids[1]}).scalars().all()
+    assert tasks and set(tasks) == {1}
+    assert chunks and set(chunks) == {1}
+
+
+def test_a_slow_but_alive_task_is_not_run_twice(stack):
+    # every survivability task takes 6 s; the reconciler's staleness bound is 2 s
+    swap(stack, "orchestrator", reconcile_stale_s=2, reconcile_lost_s=1)
+    victim = swap(stack, "survivability", test_fault="sleep=6:evaluation:survivability")
+    document = scenario(seed=415)
+    document["optimiser"].update(generations=2)
+    try:
+        location = post(stack, "/v1/optimisations", document)
+        job = finished(stack, location, 240)
+    finally:
+        swap(stack, "survivability")
+        swap(stack, "orchestrator")
+    assert job["status"] == "completed", job["error"]
+    with database(stack).connect() as c:
+        attempts = c.execute(text(
+            "SELECT attempts FROM evaluation_tasks WHERE job_id = :j AND kind = 'survivability'"),
+            {"j": job["id"]}).scalars().all()
+    assert attempts and set(attempts) == {1}
+    assert victim.text().count("test_fault: sleeping") == len(attempts)
+
+
+def test_a_task_allocating_beyond_the_memory_limit_fails_its_job_with_memory_error(stack):
+    # the worker caps its address space at 1500 MB; the task asks for 3000 MB more (the
+    # test-only fault allocates, as a model would on a request too large for the worker)
+    swap(stack, "survivability", worker_memory_limit_mb=1500,
+         test_fault="alloc=3000:survivability_analysis")
+    try:
+        job = finished(stack, post(stack, "/v1/survivability-analyses", SURVIVABILITY), 120)
+    finally:
+        swap(stack, "survivability")
+    assert job["status"] == "failed"
+    assert job["error"]["type"] == "MemoryError"
+    assert job["attempts"] == 1
