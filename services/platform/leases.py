@@ -30,7 +30,7 @@ from dataclasses import dataclass
 from datetime import datetime, timedelta
 from typing import Iterator
 
-from sqlalchemy import Table, and_, func, text, update
+from sqlalchemy import Table, and_, func, select, text, update
 from sqlalchemy.engine import Connection, Engine
 
 from services.platform.db import get_engine
@@ -105,8 +105,9 @@ def _claim(unit: Unit, now: datetime, postgres: bool):
         todo = _jobs.c.status.in_(("queued", "running"))
         values = {"status": "running", "attempts": _jobs.c.attempts + 1, "updated_at": now,
                   "started_at": func.coalesce(_jobs.c.started_at, now)}
-    else:
-        todo = table.c.done.is_(False)
+    else:  # a task of a job still running (a failed job's leftover messages do nothing)
+        todo = and_(table.c.done.is_(False), select(_jobs.c.id).where(
+            _jobs.c.id == table.c.job_id, _jobs.c.status.in_(("queued", "running"))).exists())
         values = {"attempts": table.c.attempts + 1, "started_at": now}
     condition = and_(*unit.where, todo)
     if postgres:

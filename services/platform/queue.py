@@ -140,10 +140,10 @@ def send(app: Celery, task_name: str, *args) -> None:
 
 
 class BrokerContents:
-    """What the broker's queues hold now, read once when first asked (Redis; other brokers:
-    cannot tell). The reconciler asks whether a job has any message queued before it sends a
-    task whose message may be lost: a job id in a message's headers (``argsrepr``) is in the
-    queue's list as plain text."""
+    """What the broker holds now (queued, or delivered and not acknowledged), read once when
+    first asked (Redis; other brokers: cannot tell). The reconciler asks whether a job has any
+    message there before it sends a task whose message may be lost: a job id in a message's
+    headers (``argsrepr``) is plain text in the queue's list and in the ``unacked`` hash."""
 
     #: kombu's Redis transport keeps a queue's priorities 3, 6 and 9 in lists of their own
     _PRIORITY_SUFFIXES = ("", "\x06\x163", "\x06\x166", "\x06\x169")
@@ -164,6 +164,9 @@ class BrokerContents:
                     for name in QUEUES:
                         for suffix in self._PRIORITY_SUFFIXES:
                             pipe.lrange(name + suffix, 0, -1)
+                    # delivered, not acknowledged: a live worker is about to lease it (one
+                    # killed before it could stays here: the stale bound sends it again)
+                    pipe.hvals("unacked")
                     self._blob = b"\n".join(m for ms in pipe.execute() for m in ms)
             except redis.RedisError:
                 self._blob = b""  # the broker is away: whatever it held is not coming

@@ -152,7 +152,6 @@ def _multi(kind):
 @pytest.mark.parametrize("kind", ["optimisation", "campaign", "study"])
 def test_a_multi_task_job_whose_worker_is_killed_is_resumed_at_once(stack, kind):
     path, body, queue, unit = _multi(kind)
-    expected = reference_result(stack, path, body)
     swap(stack, queue, test_fault=f"sleep=3:{unit}")
     location = post(stack, path, body)
     victim = stack.processes[f"worker-{queue}"]
@@ -163,7 +162,8 @@ def test_a_multi_task_job_whose_worker_is_killed_is_resumed_at_once(stack, kind)
     job = finished(stack, location, 300)
     assert time.monotonic() - started < RECOVERY_S + 10
     assert job["status"] == "completed", job.get("error")
-    assert outcome(stack, location) == expected
+    # the same job again, undisturbed (after: it would have filled the design cache)
+    assert outcome(stack, location) == reference_result(stack, path, body)
 
 
 @pytest.mark.parametrize("kind", ["optimisation", "campaign"])
@@ -201,13 +201,15 @@ def test_a_task_that_kills_its_worker_every_time_fails_its_job_with_the_reason(
                 deaths += 1
                 swap(stack, queue, test_fault=f"kill:{unit}")
             time.sleep(0.2)
+        time.sleep(1)
+        deaths += stack.processes[f"worker-{queue}"].popen.poll() is not None  # the last one
     finally:
         swap(stack, queue)
     job = status(stack, location)
     assert job["status"] == "failed"
     assert job["error"]["type"] == "WorkerLost"
     assert "died 3 times" in job["error"]["message"] and unit in job["error"]["message"]
-    assert deaths >= 3
+    assert deaths == 3
     if kind != "campaign":  # a campaign's attempts are its chunks'
         assert job["attempts"] == 3
 
