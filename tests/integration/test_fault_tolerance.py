@@ -262,3 +262,24 @@ def test_a_task_allocating_beyond_the_memory_limit_fails_its_job_with_memory_err
     assert job["status"] == "failed"
     assert job["error"]["type"] == "MemoryError"
     assert job["attempts"] == 1
+
+
+def test_a_lease_is_seen_by_the_reconciler_while_held_and_not_after(stack):
+    from services.platform import jobs, leases
+    from services.platform.db import session_scope
+    from services.platform.settings import Settings
+
+    settings = Settings(database_url=stack.database_url, broker_url=stack.env["DEMISURV_BROKER_URL"])
+    with session_scope(settings) as session:
+        job = jobs.create_job(session, "reentry_analysis", REENTRY)
+        session.commit()
+    unit = leases.job_unit(job.id, "reentry_analysis")
+    engine = database(stack)
+    with leases.hold(settings, unit) as attempts:
+        assert attempts == 1
+        with engine.connect() as c:
+            assert unit.key in leases.held(c)
+        with leases.hold(settings, unit) as second:  # a duplicate delivery meanwhile
+            assert second is None
+    with engine.connect() as c:
+        assert unit.key not in leases.held(c)
