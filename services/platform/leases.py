@@ -185,8 +185,8 @@ def verdict(settings: Settings, running: set[int] | None, unit: Unit, sent_at: d
         if last >= now - timedelta(seconds=settings.reconcile_stale_s):
             return RUNNING if started else QUEUED
         return DIED if started else LOST
-    if unit.key in running:
-        return RUNNING
+    if unit.key in running or (started and started_at >= now):
+        return RUNNING  # (started after the pass read the leases: it cannot tell yet)
     if started:
         return DIED
     if sent_at < now - timedelta(seconds=settings.reconcile_stale_s):
@@ -226,4 +226,5 @@ class Survey:
 
 
 def survey(settings: Settings, connection: Connection) -> Survey:
-    return Survey(settings, held(connection), BrokerContents(settings), utcnow())
+    now = utcnow()  # before the leases are read: a unit started later is judged next pass
+    return Survey(settings, held(connection), BrokerContents(settings), now)

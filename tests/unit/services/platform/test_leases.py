@@ -27,6 +27,10 @@ def test_a_unit_started_since_it_was_sent_and_not_held_died_at_once(settings):
     assert verdict(settings, set(), 0.5, 0.1) == leases.DIED
 
 
+def test_a_unit_started_after_the_pass_read_the_leases_is_not_taken_for_dead(settings):
+    assert verdict(settings, set(), 0.5, -0.01) == leases.RUNNING
+
+
 def test_a_unit_not_started_and_not_in_the_broker_is_lost_after_the_lost_bound(settings):
     assert verdict(settings, set(), settings.reconcile_lost_s + 1, in_broker=False) == leases.LOST
     assert verdict(settings, set(), settings.reconcile_lost_s - 1, in_broker=False) == \
