@@ -30,11 +30,11 @@ from dataclasses import dataclass
 from datetime import datetime, timedelta
 from typing import Iterator
 
-from sqlalchemy import Table, and_, func, select, text, update
+from sqlalchemy import Table, and_, bindparam, func, select, text, update
 from sqlalchemy.engine import Connection, Engine
 
 from services.platform.db import get_engine
-from services.platform.orm import CampaignChunk, EvaluationTask, Job, utcnow
+from services.platform.orm import CampaignChunk, EvaluationTask, Job, UTCDateTime, utcnow
 from services.platform.queue import BrokerContents
 from services.platform.settings import Settings
 
@@ -57,11 +57,12 @@ def lock_key(name: str) -> int:
 @dataclass(frozen=True)
 class Unit:
     """A unit of work: ``kind`` names it for people and fault injection, ``name`` identifies it
-    (its lock key is the name's hash), ``table`` and ``where`` find its row."""
+    (its lock key is the name's hash), ``table`` holds its row and ``row`` is that row's
+    primary key (bound parameters of the statements below)."""
     kind: str
     name: str
     table: Table
-    where: tuple
+    row: dict
 
     @property
     def key(self) -> int:
@@ -69,18 +70,49 @@ class Unit:
 
 
 def job_unit(job_id: str, kind: str) -> Unit:
-    return Unit(kind, f"job:{job_id}", _jobs, (_jobs.c.id == job_id,))
+    return Unit(kind, f"job:{job_id}", _jobs, {"p_id": job_id})
 
 
 def evaluation_unit(job_id: str, generation: int, half: str, chunk: int) -> Unit:
     return Unit(f"evaluation:{half}", f"evaluation:{job_id}:{generation}:{half}:{chunk}", _tasks,
-                (_tasks.c.job_id == job_id, _tasks.c.generation == generation,
-                 _tasks.c.kind == half, _tasks.c.chunk == chunk))
+                {"p_job_id": job_id, "p_generation": generation, "p_kind": half,
+                 "p_chunk": chunk})
 
 
 def campaign_chunk_unit(job_id: str, chunk: int) -> Unit:
     return Unit("campaign_chunk", f"campaign:{job_id}:{chunk}", _chunks,
-                (_chunks.c.job_id == job_id, _chunks.c.chunk == chunk))
+                {"p_job_id": job_id, "p_chunk": chunk})
+
+
+def _row_of(table: Table):
+    """The primary key of ``table``'s row as bound parameters (``p_<column>``)."""
+    return and_(*(column == bindparam(f"p_{column.name}") for column in table.primary_key))
+
+
+def _claim_statement(table: Table, postgres: bool):
+    """Count the start of a unit if it is still to do; on PostgreSQL only if this connection
+    takes its lock (tried last: PostgreSQL finds the row by its primary key first)."""
+    now = bindparam("p_now", type_=UTCDateTime)
+    if table is _jobs:
+        todo = _jobs.c.status.in_(("queued", "running"))
+        values = {"status": "running", "attempts": _jobs.c.attempts + 1, "updated_at": now,
+                  "started_at": func.coalesce(_jobs.c.started_at, now)}
+    else:  # a task of a job still running (a failed job's leftover messages do nothing)
+        todo = and_(table.c.done.is_(False), select(_jobs.c.id).where(
+            _jobs.c.id == table.c.job_id, _jobs.c.status.in_(("queued", "running"))).exists())
+        values = {"attempts": table.c.attempts + 1, "started_at": now}
+    condition = and_(_row_of(table), todo)
+    if postgres:
+        condition = and_(condition, func.pg_try_advisory_lock(bindparam("p_key")))
+    return update(table).where(condition).values(**values).returning(table.c.attempts)
+
+
+# built once (composing statements costs more CPU than PostgreSQL takes to run them)
+_CLAIMS = {(table.name, postgres): _claim_statement(table, postgres)
+           for table in (_jobs, _tasks, _chunks) for postgres in (False, True)}
+_UNCOUNTS = {table.name: update(table).where(_row_of(table))
+             .values(attempts=table.c.attempts - 1) for table in (_jobs, _tasks, _chunks)}
+_UNLOCK_ALL = text("SELECT pg_advisory_unlock_all()")
 
 
 _lease_engines: dict[Engine, Engine] = {}
@@ -97,24 +129,6 @@ def _lease_engine(settings: Settings) -> Engine:
     return found
 
 
-def _claim(unit: Unit, now: datetime, postgres: bool):
-    """Count the start of ``unit`` if it is still to do; on PostgreSQL only if this connection
-    takes its lock (the lock is tried last: PostgreSQL evaluates the primary key first)."""
-    table = unit.table
-    if table is _jobs:
-        todo = _jobs.c.status.in_(("queued", "running"))
-        values = {"status": "running", "attempts": _jobs.c.attempts + 1, "updated_at": now,
-                  "started_at": func.coalesce(_jobs.c.started_at, now)}
-    else:  # a task of a job still running (a failed job's leftover messages do nothing)
-        todo = and_(table.c.done.is_(False), select(_jobs.c.id).where(
-            _jobs.c.id == table.c.job_id, _jobs.c.status.in_(("queued", "running"))).exists())
-        values = {"attempts": table.c.attempts + 1, "started_at": now}
-    condition = and_(*unit.where, todo)
-    if postgres:
-        condition = and_(condition, func.pg_try_advisory_lock(unit.key))
-    return update(table).where(condition).values(**values).returning(table.c.attempts)
-
-
 @contextmanager
 def hold(settings: Settings, unit: Unit) -> Iterator[int | None]:
     """Run a unit under its lease: yields the unit's attempts including this one, or None when
@@ -124,7 +138,8 @@ def hold(settings: Settings, unit: Unit) -> Iterator[int | None]:
     engine = _lease_engine(settings)
     postgres = engine.dialect.name == "postgresql"
     with engine.connect() as connection:
-        attempts = connection.execute(_claim(unit, utcnow(), postgres)).scalar()
+        attempts = connection.execute(_CLAIMS[unit.table.name, postgres], unit.row | {
+            "p_now": utcnow(), "p_key": unit.key}).scalar()
         try:
             yield attempts
         except BaseException:
@@ -133,13 +148,12 @@ def hold(settings: Settings, unit: Unit) -> Iterator[int | None]:
             raise
         finally:
             if postgres:  # also a lock taken by a claim that matched no row
-                connection.execute(text("SELECT pg_advisory_unlock_all()"))
+                connection.execute(_UNLOCK_ALL)
 
 
 def _uncount(connection: Connection, unit: Unit) -> None:
     try:
-        connection.execute(update(unit.table).where(*unit.where)
-                           .values(attempts=unit.table.c.attempts - 1))
+        connection.execute(_UNCOUNTS[unit.table.name], unit.row)
     except Exception:  # the database went away: the start stays counted
         log.warning("could not un-count the start of %s", unit.name, exc_info=True)
 
