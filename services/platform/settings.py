@@ -73,6 +73,9 @@ class Settings(BaseSettings):
     api_host: str = "127.0.0.1"
     api_port: int = 8000
     worker_concurrency: int = Field(1, gt=0, description="processes per worker in embedded mode")
+    worker_warm_up: bool = Field(
+        True, description="a worker loads the compiled model kernels (about 0.4 s) before it "
+        "takes its first task, so that no job's first generation pays for it")
 
     @property
     def sqlalchemy_url(self) -> str:
