@@ -81,6 +81,25 @@ def _chunks(engine, job_id: str) -> list:
                               "WHERE job_id = :j"), {"j": job_id}).all()
 
 
+def _peak_mb(pids: list[int]) -> float:
+    """The largest peak resident set (VmHWM) of the processes, in MB."""
+    peaks = []
+    for pid in pids:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                peaks.append(int(line.split()[1]) / 1024)
+    return max(peaks)
+
+
+def _memory(env: dict, base: str, logs: str) -> tuple[float, float, float]:
+    """Peak worker memory after 1 000 and after 40 000 samples (MB), and the latter's wall."""
+    with workers(env, 2, logs) as pids:
+        _campaign(base, 1000, 5)
+        small = _peak_mb(pids)
+        wall, _ = _campaign(base, 40000, 6)
+        return small, _peak_mb(pids), wall
+
+
 def run() -> list[dict]:
     single_ms = _single_sample_ms()
     logs = tempfile.mkdtemp(prefix="demisurv-bench-campaign-")
@@ -97,6 +116,7 @@ def run() -> list[dict]:
         with workers(env | MANY, 2, logs):
             _campaign(base, 400, 1)
             many_wall, many_id = _campaign(base, 2000, 4)
+        small_mb, big_mb, big_wall = _memory(env, base, logs)
         rows = _chunks(engine, ids[-1])
         model_s = sum(r.compute_s for r in rows)
         few, many = _chunks(engine, few_id), _chunks(engine, many_id)
@@ -122,6 +142,10 @@ def run() -> list[dict]:
          "notes": f"2000 samples in {len(few)} chunks: {few_wall:.2f} s; in {len(many)} chunks: "
                   f"{many_wall:.2f} s; in-task database and sampling time {in_task:.2f} ms "
                   "median"},
+        {"name": "campaign: worker peak memory growth, 1 000 to 40 000 samples",
+         "value": big_mb - small_mb, "unit": "MB",
+         "notes": f"peak resident set of the larger worker {small_mb:.0f} MB after 1 000 "
+                  f"samples, {big_mb:.0f} MB after 40 000 ({big_wall:.1f} s)"},
         {"name": "campaign: queue overhead per chunk, from one wave's timestamps",
          "value": wave_overhead, "unit": "ms", "budget": 5.0,
          "notes": f"the {len(many)}-chunk run's last wave: its wall time x 2 workers less its "

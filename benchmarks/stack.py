@@ -103,7 +103,8 @@ def gateway(env: dict):
 
 @contextlib.contextmanager
 def workers(env: dict, count: int, logdir: str):
-    """``count`` Celery workers, each one process on every queue; the first runs the beat."""
+    """``count`` Celery workers, each one process on every queue; the first runs the beat.
+    Yields their process ids (the worker itself: ``demisurv worker`` execs Celery)."""
     from services.platform.settings import QUEUES
 
     processes = []
@@ -122,7 +123,7 @@ def workers(env: dict, count: int, logdir: str):
                 if time.monotonic() > deadline:
                     raise RuntimeError(f"worker {index} did not start: see {path}")
                 time.sleep(0.2)
-        yield
+        yield [process.pid for process, _ in processes]
     finally:
         for process, log in processes:
             with contextlib.suppress(ProcessLookupError):

@@ -3,12 +3,15 @@ from __future__ import annotations
 from enum import Enum
 
 from fastapi import APIRouter, HTTPException, Response
+from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
                            existing_job, job_response, requested_wait, submit, wait_for)
 from api.problems import PROBLEM_RESPONSES
+from services.analyses.campaign import samples_csv
+from services.analyses.campaign_jobs import StoredRecords
 from services.analyses.campaign_progress import live_progress
 from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig, check_campaign_config
 from services.analyses.casualty import check_casualty_inputs, deployment_population
@@ -86,8 +89,19 @@ async def get_campaign(job_id: str, settings: SettingsDep, prefer: PreferHeader 
             summary="Every sample: its inputs, E_c and per fragment demised, demise altitude, "
                     "impact energy, casualty area",
             responses={**NOT_DONE, 200: {"content": {"text/csv": {}}}})
-def get_samples_csv(job_id: str, session: SessionDep) -> Response:
-    return artifact(session, job_id, KIND_CAMPAIGN, "samples.csv")
+def get_samples_csv(job_id: str, settings: SettingsDep, session: SessionDep) -> Response:
+    job = existing_job(session, job_id, KIND_CAMPAIGN)
+    if job.status != "completed":
+        raise HTTPException(409, f"the {job.kind} is {job.status}; samples.csv exists once it "
+                                 "has completed")
+    paths = [x["path"] for x in job.result["inputs"]]
+    fragments = job.result["fragments"]
+
+    def lines():  # a session of its own: the request's closes before the body is sent
+        with session_scope(settings) as own:
+            yield from samples_csv(paths, StoredRecords(own, job_id), fragments)
+
+    return StreamingResponse(lines(), media_type="text/csv; charset=utf-8")
 
 
 @router.get("/{job_id}/plots/{name}", response_class=Response,

@@ -8,7 +8,8 @@
   loaded), reduced to a record: its inputs, E_c, the total casualty area and per released
   fragment ``[id, name, demised, demise altitude (km), impact energy (J), casualty area (m^2)]``;
 * :func:`result_document` - the campaign's result from its records in sample order
-  (:mod:`.campaign_statistics`), :func:`samples_csv` its CSV;
+  (:mod:`.campaign_statistics`), through their columns (:func:`sample_columns`, a few dozen
+  bytes a sample); :func:`samples_csv` its CSV, streamed;
 * :func:`run_local` - the whole campaign in this process, in the same waves as the service
   (so the same samples: a target half-width stops both at the same N).
 
@@ -21,7 +22,7 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -115,17 +116,6 @@ def run_samples(campaign: Campaign, first: int, count: int) -> list[dict]:
 # statistics
 
 
-def _fragments(records: list[dict]) -> list[tuple]:
-    """(id, name) of every fragment, in the order they first appear."""
-    seen: dict = {}
-    for r in records:
-        for f in r["fragments"]:
-            key = json_key(f[0])
-            if key not in seen:
-                seen[key] = (f[0], f[1])
-    return list(seen.values())
-
-
 def json_key(ident) -> str:
     return ident if isinstance(ident, str) else f"#{ident}"
 
@@ -150,31 +140,66 @@ def _convergence_points(n: int) -> list[int]:
     return points + [n]
 
 
-def result_document(campaign: Campaign, records: list[dict], stopped: str) -> dict:
-    """The campaign's result (module docstring) from its records in sample order."""
-    c = campaign.config
-    n = len(records)
-    fragments = _fragments(records)
-    index = {json_key(ident): j for j, (ident, _) in enumerate(fragments)}
-    m = len(fragments)
-    released = np.zeros((n, m), dtype=bool)
-    survived = np.zeros((n, m), dtype=bool)
-    altitude = np.full((n, m), np.nan)
-    energy = np.full((n, m), np.nan)
-    area = np.zeros((n, m))
-    ec = np.array([r["casualty_expectation"] for r in records])
-    total_area = np.array([r["casualty_area_m2"] for r in records])
-    inputs = np.array([r["inputs"] for r in records]).reshape(n, len(campaign.inputs))
+@dataclass
+class SampleColumns:
+    """A campaign's records as arrays, sample by row (``n`` samples, ``m`` fragments in the
+    order they first appear, ``d`` inputs): a few dozen bytes per sample where the records
+    take a kilobyte or more, so a campaign's finishing step stays small whatever its N."""
+    fragments: list[tuple]
+    released: np.ndarray      # (n, m) bool
+    survived: np.ndarray      # (n, m) bool
+    altitude: np.ndarray      # (n, m) demise altitude, km (NaN unless demised)
+    energy: np.ndarray        # (n, m) impact energy, J (NaN unless it survived)
+    area: np.ndarray          # (n, m) casualty area, m^2
+    ec: np.ndarray            # (n,) the sample's E_c
+    total_area: np.ndarray    # (n,) its total casualty area
+    inputs: np.ndarray        # (n, d) its input values
+
+
+def sample_columns(campaign: Campaign, records: Iterable[dict]) -> SampleColumns:
+    """The records (re-iterable, in sample order: a list, or :class:`StoredRecords` reading
+    them from the database) as columns, in two passes: the count and the fragments, then the
+    values; no record outlives its pass."""
+    n, seen = 0, {}
+    for r in records:
+        n += 1
+        for f in r["fragments"]:
+            seen.setdefault(json_key(f[0]), (f[0], f[1]))
+    fragments = list(seen.values())
+    index = {key: j for j, key in enumerate(seen)}
+    m, d = len(fragments), len(campaign.inputs)
+    c = SampleColumns(fragments, np.zeros((n, m), dtype=bool), np.zeros((n, m), dtype=bool),
+                      np.full((n, m), np.nan), np.full((n, m), np.nan), np.zeros((n, m)),
+                      np.zeros(n), np.zeros(n), np.zeros((n, d)))
     for i, r in enumerate(records):
+        c.ec[i], c.total_area[i] = r["casualty_expectation"], r["casualty_area_m2"]
+        c.inputs[i] = r["inputs"]
         for f in r["fragments"]:
             j = index[json_key(f[0])]
-            released[i, j] = True
-            survived[i, j] = not f[2]
+            c.released[i, j] = True
+            c.survived[i, j] = not f[2]
             if f[2]:
-                altitude[i, j] = np.nan if f[3] is None else f[3]
+                c.altitude[i, j] = np.nan if f[3] is None else f[3]
             else:
-                energy[i, j] = f[4]
-            area[i, j] = f[5]
+                c.energy[i, j] = f[4]
+            c.area[i, j] = f[5]
+    return c
+
+
+def result_document(campaign: Campaign, records: Iterable[dict], stopped: str) -> dict:
+    """The campaign's result (module docstring) from its records in sample order
+    (re-iterable: :func:`sample_columns`)."""
+    return summarise(campaign, sample_columns(campaign, records), stopped)
+
+
+def summarise(campaign: Campaign, columns: SampleColumns, stopped: str) -> dict:
+    """The campaign's result from its records' columns."""
+    c = campaign.config
+    fragments = columns.fragments
+    released, survived, altitude = columns.released, columns.survived, columns.altitude
+    energy, area, ec, total_area = columns.energy, columns.area, columns.ec, columns.total_area
+    inputs = columns.inputs
+    n = len(ec)
     density = np.divide(ec, total_area, out=np.zeros(n), where=total_area > 0)
     fragment_ec = area * density[:, None]
     names = [x.path for x in campaign.inputs]
@@ -227,14 +252,22 @@ def result_document(campaign: Campaign, records: list[dict], stopped: str) -> di
     }
 
 
-def samples_csv(campaign: Campaign, records: Iterable[dict], fragments: list[dict]) -> str:
-    """Every sample: its inputs, E_c, the casualty area and per fragment (the result's, in its
-    order) demised, demise altitude, impact energy and casualty area."""
+
+
+#: the CSV goes out in pieces of about this many bytes
+CSV_PIECE_BYTES = 1 << 16
+
+
+def samples_csv(input_paths: list[str], records: Iterable[dict], fragments: list[dict]
+                ) -> Iterator[str]:
+    """Every sample, a line at a time after the header: its inputs (``input_paths``, the
+    result's order), E_c, the casualty area and per fragment (the result's, in its order)
+    demised, demise altitude, impact energy and casualty area. Streamed: the gateway serves
+    it from the stored records without holding them."""
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     keys = [json_key(f["id"]) for f in fragments]
-    header = ["sample", *(x.path for x in campaign.inputs), "casualty_expectation",
-              "casualty_area_m2"]
+    header = ["sample", *input_paths, "casualty_expectation", "casualty_area_m2"]
     for f in fragments:
         header += [f"{f['id']}:{col}" for col in ("demised", "demise_altitude_km",
                                                   "impact_energy_j", "casualty_area_m2")]
@@ -248,7 +281,11 @@ def samples_csv(campaign: Campaign, records: Iterable[dict], fragments: list[dic
             row += ["" if v is None else (v if isinstance(v, int) else repr(v))
                     for v in cells.get(key, ["", None, None, None])]
         writer.writerow(row)
-    return out.getvalue()
+        if out.tell() > CSV_PIECE_BYTES:
+            yield out.getvalue()
+            out.seek(0)
+            out.truncate()
+    yield out.getvalue()
 
 
 def stopping_reason(campaign: Campaign, done: int) -> str:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Iterator
 from datetime import timedelta
 
 from sqlalchemy import and_, bindparam, case, func, insert, select, update
@@ -80,13 +81,21 @@ def campaign_of(session: Session, settings: Settings, job_id: str) -> C.Campaign
     return _campaigns.get_or_build(job_id, build)
 
 
-def _records(session: Session, job_id: str):
-    """Every stored record, in sample order, read chunk by chunk."""
-    rows = session.execute(select(_chunks.c.records).where(
-        _chunks.c.job_id == job_id, _chunks.c.done.is_(True))
-        .order_by(_chunks.c.first_sample)).scalars()
-    for records in rows:
-        yield from records
+class StoredRecords:
+    """A campaign's stored records in sample order, read chunk by chunk each time it is
+    iterated (a server-side cursor on PostgreSQL): the finishing step and the CSV never hold
+    more than a chunk of them."""
+
+    def __init__(self, session: Session, job_id: str):
+        self.session, self.job_id = session, job_id
+
+    def __iter__(self) -> Iterator[dict]:
+        rows = self.session.execute(
+            select(_chunks.c.records)
+            .where(_chunks.c.job_id == self.job_id, _chunks.c.done.is_(True))
+            .order_by(_chunks.c.first_sample).execution_options(yield_per=16))
+        for (records,) in rows:
+            yield from records
 
 
 def step(settings: Settings, job_id: str, wave: int, send: Send) -> None:
@@ -109,7 +118,7 @@ def step(settings: Settings, job_id: str, wave: int, send: Send) -> None:
             return
         campaign = campaign_of(session, settings, job_id)
         done = sum(w.samples for w in waves.values())
-        counts = C.survival_counts(_records(session, job_id)) if wave else {}
+        counts = C.survival_counts(StoredRecords(session, job_id)) if wave else {}
         total = C.wave_total(campaign, done, counts, settings.campaign_pilot_samples)
         if total <= done:
             _finish(session, campaign, job_id, done)
@@ -158,11 +167,9 @@ def _write_wave(session: Session, job: Job, wave: int, done: int, total: int, ch
 def _finish(session: Session, campaign: C.Campaign, job_id: str, done: int) -> None:
     from services.analyses.campaign_plots import campaign_figures
 
-    records = list(_records(session, job_id))
-    result = C.result_document(campaign, records, C.stopping_reason(campaign, done))
-    artifacts = campaign_figures(result, [r["casualty_expectation"] for r in records])
-    artifacts["samples.csv"] = ("text/csv; charset=utf-8",
-                                C.samples_csv(campaign, records, result["fragments"]).encode())
+    columns = C.sample_columns(campaign, StoredRecords(session, job_id))
+    result = C.summarise(campaign, columns, C.stopping_reason(campaign, done))
+    artifacts = campaign_figures(result, columns.ec)  # samples.csv is streamed from the records
     job = session.get(Job, job_id)
     progress = {"samples_done": done, "samples_planned": done,
                 "wall_s": (utcnow() - job.created_at).total_seconds()}

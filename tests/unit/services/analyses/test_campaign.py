@@ -3,13 +3,15 @@ that sample's configuration says, whatever the chunking; a case with a known pro
 
 import json
 import math
+import weakref
 from pathlib import Path
 
 import pytest
 
 from models.casualty import population
 from models.materials import material_table
-from services.analyses.campaign import prepare, result_document, run_local, run_samples
+from services.analyses.campaign import (prepare, result_document, run_local, run_samples,
+                                        samples_csv)
 from services.analyses.campaign_schema import CampaignConfig, apply_values
 from services.analyses.reentry import run_reentry
 from services.analyses.reentry_schema import ReentryConfig
@@ -101,3 +103,51 @@ def test_the_result_does_not_depend_on_the_order_records_were_computed():
 def test_other_samplers_run_the_same_pipeline(method):
     result = run_local(campaign(samples=64, method=method), 64)
     assert result["samples"] == 64 and result["method"] == method
+
+
+class _Record(dict):
+    """A record that can be watched (a plain dict cannot be weakly referenced)."""
+
+    __hash__ = object.__hash__
+
+
+class _Source:
+    """Re-iterable records made afresh on each pass, as rows read from the database are; it
+    counts how many of them are alive at once."""
+
+    def __init__(self, records):
+        self.records, self.alive, self.most_alive, self.passes = records, weakref.WeakSet(), 0, 0
+
+    def __iter__(self):
+        self.passes += 1
+        for r in self.records:
+            record = _Record(json.loads(json.dumps(r)))
+            self.alive.add(record)
+            self.most_alive = max(self.most_alive, len(self.alive))
+            yield record
+            del record
+
+
+def test_the_result_is_computed_without_holding_the_records():
+    c = campaign(samples=48)
+    records = run_samples(c, 0, 48)
+    source = _Source(records)
+    assert result_document(c, source, "fixed") == result_document(c, records, "fixed")
+    assert source.passes == 2 and source.most_alive <= 2  # memory flat in N
+
+
+def test_the_samples_csv_streams_every_sample_in_order(monkeypatch):
+    monkeypatch.setattr("services.analyses.campaign.CSV_PIECE_BYTES", 4096)
+    c = campaign(samples=300)
+    records = run_samples(c, 0, 300)
+    result = result_document(c, records, "fixed")
+    source = _Source(records)
+    pieces = list(samples_csv([x["path"] for x in result["inputs"]], source,
+                              result["fragments"]))
+    lines = "".join(pieces).splitlines()
+    assert len(pieces) > 1 and source.most_alive <= 2
+    assert lines[0].split(",")[:3] == ["sample", *[x.path for x in c.inputs]][:3]
+    assert [int(line.split(",")[0]) for line in lines[1:]] == list(range(300))
+    demised = lines[0].split(",").index(f"{result['fragments'][0]['id']}:demised")
+    assert sum(line.split(",")[demised] == "0" for line in lines[1:]) == \
+        result["fragments"][0]["survivals"]
