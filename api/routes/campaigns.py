@@ -10,8 +10,7 @@ from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
                            existing_job, job_response, requested_wait, submit, wait_for)
 from api.problems import PROBLEM_RESPONSES
-from services.analyses.campaign import samples_csv
-from services.analyses.campaign_jobs import StoredRecords
+from services.analyses.campaign_records import StoredRecords, samples_csv
 from services.analyses.campaign_progress import live_progress
 from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig, check_campaign_config
 from services.analyses.casualty import check_casualty_inputs, deployment_population

@@ -9,7 +9,7 @@
   fragment ``[id, name, demised, demise altitude (km), impact energy (J), casualty area (m^2)]``;
 * :func:`result_document` - the campaign's result from its records in sample order
   (:mod:`.campaign_statistics`), through their columns (:func:`sample_columns`, a few dozen
-  bytes a sample); :func:`samples_csv` its CSV, streamed;
+  bytes a sample); its CSV is :func:`.campaign_records.samples_csv`, streamed;
 * :func:`run_local` - the whole campaign in this process, in the same waves as the service
   (so the same samples: a target half-width stops both at the same N).
 
@@ -20,9 +20,7 @@ not surviving on its own (``released_probability`` says how often it was release
 
 from __future__ import annotations
 
-import csv
-import io
-from collections.abc import Callable, Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,6 +28,7 @@ import numpy as np
 from models.casualty.population import PopulationGrid
 from models.materials import Material
 from services.analyses import campaign_statistics as S
+from services.analyses.campaign_records import json_key
 from services.analyses.campaign_sampling import sample_values
 from models.casualty.assessment import casualty_areas, casualty_expectation
 from models.demise.coefficients import HUMAN_AREA, KE_HARMLESS, coefficient_array
@@ -116,10 +115,6 @@ def run_samples(campaign: Campaign, first: int, count: int) -> list[dict]:
 # statistics
 
 
-def json_key(ident) -> str:
-    return ident if isinstance(ident, str) else f"#{ident}"
-
-
 def survival_counts(records: Iterable[dict]) -> dict[str, int]:
     """Samples in which each fragment survived (for the stopping rule)."""
     out: dict[str, int] = {}
@@ -157,7 +152,7 @@ class SampleColumns:
 
 
 def sample_columns(campaign: Campaign, records: Iterable[dict]) -> SampleColumns:
-    """The records (re-iterable, in sample order: a list, or :class:`StoredRecords` reading
+    """The records (re-iterable, in sample order: a list, or :class:`.campaign_records.StoredRecords` reading
     them from the database) as columns, in two passes: the count and the fragments, then the
     values; no record outlives its pass."""
     n, seen = 0, {}
@@ -252,40 +247,6 @@ def summarise(campaign: Campaign, columns: SampleColumns, stopped: str) -> dict:
     }
 
 
-
-
-#: the CSV goes out in pieces of about this many bytes
-CSV_PIECE_BYTES = 1 << 16
-
-
-def samples_csv(input_paths: list[str], records: Iterable[dict], fragments: list[dict]
-                ) -> Iterator[str]:
-    """Every sample, a line at a time after the header: its inputs (``input_paths``, the
-    result's order), E_c, the casualty area and per fragment (the result's, in its order)
-    demised, demise altitude, impact energy and casualty area. Streamed: the gateway serves
-    it from the stored records without holding them."""
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    keys = [json_key(f["id"]) for f in fragments]
-    header = ["sample", *input_paths, "casualty_expectation", "casualty_area_m2"]
-    for f in fragments:
-        header += [f"{f['id']}:{col}" for col in ("demised", "demise_altitude_km",
-                                                  "impact_energy_j", "casualty_area_m2")]
-    writer.writerow(header)
-    for r in records:
-        cells: dict[str, list] = {json_key(f[0]): [int(f[2]), f[3], f[4], f[5]]
-                                  for f in r["fragments"]}
-        row = [r["k"], *(repr(v) for v in r["inputs"]), repr(r["casualty_expectation"]),
-               repr(r["casualty_area_m2"])]
-        for key in keys:
-            row += ["" if v is None else (v if isinstance(v, int) else repr(v))
-                    for v in cells.get(key, ["", None, None, None])]
-        writer.writerow(row)
-        if out.tell() > CSV_PIECE_BYTES:
-            yield out.getvalue()
-            out.seek(0)
-            out.truncate()
-    yield out.getvalue()
 
 
 def stopping_reason(campaign: Campaign, done: int) -> str:

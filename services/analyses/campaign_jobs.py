@@ -24,7 +24,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-from collections.abc import Iterator
 from datetime import timedelta
 
 from sqlalchemy import and_, bindparam, case, func, insert, select, update
@@ -32,6 +31,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from services.analyses import campaign as C
+from services.analyses.campaign_records import StoredRecords
 from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig
 from services.platform import jobs
 from services.platform.cache import LRUCache
@@ -79,23 +79,6 @@ def campaign_of(session: Session, settings: Settings, job_id: str) -> C.Campaign
                          deployment_population(settings), settings.max_campaign_samples)
 
     return _campaigns.get_or_build(job_id, build)
-
-
-class StoredRecords:
-    """A campaign's stored records in sample order, read chunk by chunk each time it is
-    iterated (a server-side cursor on PostgreSQL): the finishing step and the CSV never hold
-    more than a chunk of them."""
-
-    def __init__(self, session: Session, job_id: str):
-        self.session, self.job_id = session, job_id
-
-    def __iter__(self) -> Iterator[dict]:
-        rows = self.session.execute(
-            select(_chunks.c.records)
-            .where(_chunks.c.job_id == self.job_id, _chunks.c.done.is_(True))
-            .order_by(_chunks.c.first_sample).execution_options(yield_per=16))
-        for (records,) in rows:
-            yield from records
 
 
 def step(settings: Settings, job_id: str, wave: int, send: Send) -> None:
