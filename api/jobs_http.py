@@ -133,6 +133,18 @@ async def check_against_materials(settings: Settings, check, body) -> None:
     await run_in_threadpool(_check, settings, check, body)
 
 
+def scenario_checker(settings: Settings):
+    """:func:`check_scenario` with this deployment's limit of samples per design and
+    population (a tank scenario's uncertainty block)."""
+    from services.analyses.casualty import deployment_population
+    from services.optimisation.scenario import check_scenario
+
+    def check(scenario, table) -> None:
+        check_scenario(scenario, table, settings.max_robust_samples,
+                       deployment_population(settings))
+    return check
+
+
 # Each runs in the thread pool with a session of its own (the event loop never blocks on I/O).
 
 def _read(settings: Settings, job_id: str, kind: str | tuple[str, ...] | None):

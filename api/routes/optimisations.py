@@ -6,11 +6,12 @@ from fastapi import APIRouter, Header, HTTPException, Response
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
-                           existing_job, front, job_response, requested_wait, respond, submit)
+                           existing_job, front, job_response, requested_wait, respond,
+                           scenario_checker, submit)
 from api.problems import PROBLEM_RESPONSES
 from services.optimisation.job_input import KIND_OPTIMISATION, job_input
 from services.optimisation.results import generations
-from services.optimisation.scenario import Scenario, check_scenario
+from services.optimisation.scenario import Scenario
 from services.platform import jobs
 from services.platform.queue import OPTIMISATION_STEP
 
@@ -23,7 +24,7 @@ NOT_DONE = {404: {"description": "unknown id"}, 409: {"description": "not comple
              responses={**PROBLEM_RESPONSES, 200: {"description": "done within Prefer: wait"}})
 async def post_optimisation(body: Scenario, settings: SettingsDep, celery: CeleryDep,
                             prefer: PreferHeader = None) -> Response:
-    await check_against_materials(settings, check_scenario, body)
+    await check_against_materials(settings, scenario_checker(settings), body)
     job = await submit(settings, celery, KIND_OPTIMISATION, OPTIMISATION_STEP,
                        job_input(body.model_dump(mode="json")), 0)
     return await respond(settings, job.id, KIND_OPTIMISATION, f"{router.prefix}/{job.id}",

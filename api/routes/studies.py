@@ -11,7 +11,7 @@ from pydantic import BaseModel
 from starlette.concurrency import run_in_threadpool
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import PreferHeader, check_against_materials, requested_wait
+from api.jobs_http import PreferHeader, check_against_materials, requested_wait, scenario_checker
 from api.problems import PROBLEM_RESPONSES
 from services.optimisation import study_jobs
 from services.optimisation.study import Cell, StudyRequest, check_cells, expand
@@ -107,7 +107,9 @@ async def _respond(settings: Settings, study_id: str, wait_s: float, created: bo
 async def post_study(body: StudyRequest, settings: SettingsDep, celery: CeleryDep,
                      prefer: PreferHeader = None) -> Response:
     cells = expand(body, settings.max_study_cells)
-    await check_against_materials(settings, check_cells, cells)
+    check = scenario_checker(settings)
+    await check_against_materials(settings, lambda cells, table: check_cells(cells, table, check),
+                                  cells)
     study_id = await run_in_threadpool(_submit, settings, celery, body, cells)
     return await _respond(settings, study_id, requested_wait(prefer, settings), created=True)
 

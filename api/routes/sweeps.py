@@ -7,12 +7,12 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials, front,
-                           requested_wait, respond, submit)
+                           requested_wait, respond, scenario_checker, submit)
 from api.problems import PROBLEM_RESPONSES
 from services.analyses.mission import MissionSweepRequest
 from services.analyses.runner import KIND_MISSION_SWEEP
 from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
-from services.optimisation.scenario import Scenario, check_scenario
+from services.optimisation.scenario import Scenario
 from services.platform.errors import register_union_tags
 from services.platform.queue import MISSION_SWEEP, OPTIMISATION_STEP
 
@@ -57,7 +57,7 @@ async def post_sweep(body: SweepRequest, settings: SettingsDep, celery: CeleryDe
         raise HTTPException(413, f"the sweep has {body.size} points; the limit is "
                                  f"{settings.max_sweep_points} (setting DEMISURV_MAX_SWEEP_POINTS)")
     if isinstance(body, DesignSpaceSweepRequest):
-        await check_against_materials(settings, check_scenario, body.scenario)
+        await check_against_materials(settings, scenario_checker(settings), body.scenario)
         job = await submit(settings, celery, KIND_DESIGN_SWEEP, OPTIMISATION_STEP,
                            job_input(body.scenario.model_dump(mode="json"),
                                      body.thickness_points), 0)

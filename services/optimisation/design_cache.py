@@ -37,7 +37,8 @@ _HALVES = _keyed(_cache.c.design_key, _cache.c.demise, _cache.c.survivability)
 _SCORES = _keyed(_cache.c.design_key, _cache.c.demise.is_not(None).label("demise"),
                  _cache.c.survivability.is_not(None).label("survivability"),
                  _cache.c.liquid_mass_fraction, _cache.c.constraint_violation,
-                 _cache.c.casualty_area_m2, _cache.c.probability_of_no_penetration)
+                 _cache.c.casualty_area_m2, _cache.c.probability_of_no_penetration,
+                 _cache.c.demise_probability, _cache.c.casualty_expectation_p95)
 
 
 def _by_key(connection: Connection, statements: dict, scenario_key: str, keys: Iterable[str]):
@@ -51,7 +52,8 @@ def _by_key(connection: Connection, statements: dict, scenario_key: str, keys: I
 def scores(connection: Connection, scenario_key: str, keys: Iterable[str]) -> dict[str, Any]:
     """Per design key: which halves the cache holds (``.demise``, ``.survivability``) and
     their scores (``.liquid_mass_fraction``, ``.constraint_violation``, ``.casualty_area_m2``,
-    ``.probability_of_no_penetration``), without loading the halves."""
+    ``.probability_of_no_penetration``, and a robust scenario's ``.demise_probability`` and
+    ``.casualty_expectation_p95``), without loading the halves."""
     return {row.design_key: row for row in _by_key(connection, _SCORES, scenario_key, keys)}
 
 
@@ -81,9 +83,13 @@ def store_halves(connection: Connection, scenario_key: str, half: str,
 
 def score_of(half: str, columns: Mapping[str, Any]) -> list | float | None:
     """A half's score as the tasks report it, from its design-cache columns (a cache row, or
-    what the evaluation computed): [LMF, violation, casualty area] for the demise half, PNP
+    what the evaluation computed): [LMF, violation, casualty area] for the demise half, and
+    [demise probability, E_c p95] after them for a robust scenario's design that fits; PNP
     for the other."""
     if half == "demise":
-        return [columns["liquid_mass_fraction"], columns["constraint_violation"],
-                columns["casualty_area_m2"]]
+        score = [columns["liquid_mass_fraction"], columns["constraint_violation"],
+                 columns["casualty_area_m2"]]
+        if columns.get("demise_probability") is not None:
+            score += [columns["demise_probability"], columns["casualty_expectation_p95"]]
+        return score
     return columns["probability_of_no_penetration"]

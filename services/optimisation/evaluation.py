@@ -75,9 +75,7 @@ def _half_scores(p: JobProblem, half: str, design: Design, layout: TankLayout,
         raise ValueError(f"the {half} model returned a non-finite {bad} for design "
                          f"{design.key()}: {value}")
     if half == "demise":
-        lmf, violation, area = problem.demise_scores(p.context, layout, value)
-        return {"liquid_mass_fraction": lmf, "constraint_violation": violation,
-                "casualty_area_m2": area}
+        return problem.demise_scores(p.context, layout, value)
     return {"probability_of_no_penetration": problem.survivability_score(value)}
 
 

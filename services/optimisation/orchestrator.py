@@ -275,8 +275,7 @@ def _fitness(connection: Connection, p: JobProblem, job_id: str,
     for key in previous["candidate_keys"]:
         if key not in demise or key not in survivability:
             raise RuntimeError(f"design {key} has no complete evaluation")
-        lmf, violation, area = demise[key]
-        out.append(problem.scored_fitness(p.context, lmf, violation, survivability[key], area))
+        out.append(problem.fitness_of_scores(p.context, demise[key], survivability[key]))
     return out, found, {half: total / count for half, (total, count) in seconds.items() if count}
 
 

@@ -92,6 +92,7 @@ from services.analyses.casualty import effective_density
 from services.analyses.provenance import demise_provenance, survivability_provenance
 from services.analyses.survivability import build_environment
 from services.optimisation.design import Design
+from services.optimisation.robust import robust_demise, sample_flights
 from services.optimisation.scenario import (PROBLEM_VERSION, Scenario, canonical_json,
                                             material_payload, scenario_key,
                                             survivability_request)
@@ -138,6 +139,12 @@ class ProblemContext:
     @property
     def wall_material(self) -> Material:
         return self.materials[self.scenario.spacecraft.wall.material]
+
+    @cached_property
+    def uncertain_samples(self) -> list:
+        """The N samples of the uncertainty block flown to main break-up, shared by every
+        design (:func:`services.optimisation.robust.sample_flights`; a demise worker's only)."""
+        return sample_flights(self.scenario, self.materials, self.population)
 
     @cached_property
     def survivability_scenario(self) -> SurvScenario:
@@ -243,7 +250,9 @@ def evaluate_demise(ctx: ProblemContext, design: Design, layout: TankLayout) -> 
     r = tank_design_demise(ctx.scenario.spacecraft.mass_kg, ctx.materials[design.material],
                            design.shape, layout.outer_radius_m, layout.thickness_m, design.tanks,
                            **ctx.demise_kwargs())
-    return {"feasible": True, "liquid_mass_fraction": float(r.liquid_mass_fraction),
+    robust = {} if ctx.scenario.uncertainty is None else {
+        "robust": robust_demise(ctx.uncertain_samples, design, layout)}
+    return robust | {"feasible": True, "liquid_mass_fraction": float(r.liquid_mass_fraction),
             "demised": bool(r.demised),
             "demise_altitude_km": None if r.demise_altitude_m is None
             else float(r.demise_altitude_m) / 1e3,
@@ -293,10 +302,18 @@ HALF_EVALUATORS = {"demise": evaluate_demise, "survivability": evaluate_survivab
 
 
 def constraint_terms(ctx: ProblemContext, layout: TankLayout, impact_energy_j: float | None,
-                     casualty_area_m2: float | None = None) -> dict[str, float]:
-    """The relative violation of the layout and of each configured constraint (0 = holds)."""
+                     casualty_area_m2: float | None = None,
+                     robust: Mapping[str, Any] | None = None) -> dict[str, float]:
+    """The relative violation of the layout and of each configured constraint (0 = holds);
+    the robust ones from the demise half's ``robust`` statistics."""
     c = ctx.scenario.constraints
     out = {"layout": layout.layout_violation}
+    if robust is not None and c.min_demise_probability is not None:
+        out["min_demise_probability"] = max(
+            0.0, 1.0 - robust["demise_probability"] / c.min_demise_probability)
+    if robust is not None and c.max_casualty_expectation_p95 is not None:
+        out["max_casualty_expectation_p95"] = max(
+            0.0, robust["casualty_expectation_p95"] / c.max_casualty_expectation_p95 - 1.0)
     if c.max_casualty_expectation is not None and casualty_area_m2 is not None:
         ec = ctx.casualty_expectation(casualty_area_m2)
         out["max_casualty_expectation"] = max(0.0, ec / c.max_casualty_expectation - 1.0)
@@ -310,18 +327,28 @@ def constraint_terms(ctx: ProblemContext, layout: TankLayout, impact_energy_j: f
 
 
 def demise_scores(ctx: ProblemContext, layout: TankLayout,
-                  demise_half: Mapping[str, Any]) -> tuple[float | None, float, float | None]:
-    """What the optimiser needs of the demise half: (LMF, or None when the layout does not fit;
-    the constraint violation; the tanks' casualty area, None when it does not fit). The
-    violation needs the layout, the impact energy and the casualty area only, all fixed by the
-    scenario key, so it is computed once, with the half."""
+                  demise_half: Mapping[str, Any]) -> dict[str, float | None]:
+    """What the optimiser needs of the demise half, as the design cache stores it: LMF (None
+    when the layout does not fit), the constraint violation, the tanks' casualty area (None when
+    it does not fit) and, with an uncertainty block, the demise probability and the 95th
+    percentile of E_c (None when it does not fit). The violation needs the layout, the impact
+    energy, the casualty area and the robust statistics only, all fixed by the scenario key,
+    so it is computed once, with the half."""
     if layout.fits and not demise_half.get("feasible"):
         raise ValueError("a design that fits has a demise half that says it does not (a half "
                          "from another scenario?)")
     energy = demise_half["impact_energy_j"] if layout.fits else None
     lmf = demise_half["liquid_mass_fraction"] if layout.fits else None
     area = demise_half["casualty_area_m2"] if layout.fits else None
-    return lmf, float(sum(constraint_terms(ctx, layout, energy, area).values())), area
+    robust = demise_half.get("robust") if layout.fits else None
+    violation = float(sum(constraint_terms(ctx, layout, energy, area, robust).values()))
+    out = {"liquid_mass_fraction": lmf, "constraint_violation": violation,
+           "casualty_area_m2": area}
+    if ctx.scenario.uncertainty is not None:  # the same columns for every design of a scenario
+        out["demise_probability"] = None if robust is None else robust["demise_probability"]
+        out["casualty_expectation_p95"] = (None if robust is None
+                                           else robust["casualty_expectation_p95"])
+    return out
 
 
 def survivability_score(survivability_half: Mapping[str, Any]) -> float | None:
@@ -345,17 +372,31 @@ def casualty_score(casualty_expectation: float) -> float:
 
 
 def scored_fitness(ctx: ProblemContext, lmf: float | None, violation: float, pnp: float | None,
-                   casualty_area_m2: float | None) -> list[float]:
+                   casualty_area_m2: float | None, demise_probability: float | None = None,
+                   casualty_expectation_p95: float | None = None) -> list[float]:
     """[demise objective, PNP (ranked on the objectives' grid), violation]: what NSGA-II
-    compares. The demise objective is LMF, or the casualty score of the tanks' E_c
-    (``objectives.demise``), ranked on the LMF grid. A layout that does not fit scores [0, 0]
-    and its violation."""
+    compares. The demise objective is LMF, the casualty score of the tanks' E_c, the
+    probability that every tank demises or the casualty score of the 95th percentile of E_c
+    over the uncertainty block's samples (``objectives.demise``), ranked on the LMF grid. A
+    layout that does not fit scores [0, 0] and its violation."""
     if lmf is None or pnp is None:
         return [0.0, 0.0, violation]
     o = ctx.scenario.objectives
-    demise = lmf if o.demise == "liquid_mass_fraction" else casualty_score(
-        ctx.casualty_expectation(casualty_area_m2))
+    demise = {"liquid_mass_fraction": lambda: lmf,
+              "casualty_expectation": lambda: casualty_score(
+                  ctx.casualty_expectation(casualty_area_m2)),
+              "demise_probability": lambda: demise_probability,
+              "casualty_expectation_p95": lambda: casualty_score(casualty_expectation_p95),
+              }[o.demise]()
     return [ranked(demise, o.lmf_resolution), ranked(pnp, o.pnp_resolution), violation]
+
+
+def fitness_of_scores(ctx: ProblemContext, demise_score: list, pnp: float | None) -> list[float]:
+    """:func:`scored_fitness` from a demise half's score as the tasks report it ([LMF,
+    violation, casualty area] and, with an uncertainty block, [demise probability, E_c p95]:
+    :func:`services.optimisation.design_cache.score_of`) and the PNP."""
+    lmf, violation, area, *robust = demise_score
+    return scored_fitness(ctx, lmf, violation, pnp, area, *robust)
 
 
 def combine(ctx: ProblemContext, design: Design, layout: TankLayout,
@@ -367,10 +408,15 @@ def combine(ctx: ProblemContext, design: Design, layout: TankLayout,
     if fits and not survivability_half.get("feasible"):
         raise ValueError(f"design {design.key()} fits but its survivability half says it does "
                          "not (a half from another scenario?)")
-    lmf, cv, area = demise_scores(ctx, layout, demise_half)
+    scores = demise_scores(ctx, layout, demise_half)
+    lmf, cv, area = (scores["liquid_mass_fraction"], scores["constraint_violation"],
+                     scores["casualty_area_m2"])
     pnp = survivability_score(survivability_half) if fits else None
-    *objectives, _ = scored_fitness(ctx, lmf, cv, pnp, area)
-    return {
+    *objectives, _ = scored_fitness(ctx, lmf, cv, pnp, area, scores.get("demise_probability"),
+                                    scores.get("casualty_expectation_p95"))
+    robust = {} if ctx.scenario.uncertainty is None else {
+        "robust": demise_half.get("robust") if fits else None}
+    return robust | {
         "feasible": cv == 0.0,
         "liquid_mass_fraction": lmf,
         "probability_of_no_penetration": pnp,
@@ -397,7 +443,10 @@ def provenance(ctx: ProblemContext) -> dict:
     formulation, PNP form, validity warnings), with the materials of the design space."""
     sc = ctx.scenario
     names = [sc.spacecraft.wall.material, *sc.design_space.materials]
-    return {"problem_version": PROBLEM_VERSION, "scenario_key": ctx.key,
+    uncertainty = {} if sc.uncertainty is None else {"uncertainty": sc.uncertainty.model_dump(
+        mode="json") | {"common_random_numbers": "sample k's inputs depend only on (seed, k): "
+                                                 "every design meets the same samples"}}
+    return uncertainty | {"problem_version": PROBLEM_VERSION, "scenario_key": ctx.key,
             "demise": demise_provenance(sc.reentry.overrides(), sc.reentry.box_equivalent_diameter,
                                         ctx.materials, names),
             "survivability": survivability_provenance(ctx.survivability_scenario.environment,

@@ -30,11 +30,27 @@ FRONT_COLUMNS = ("material", "tanks", "thickness_mm", "shape", "liquid_mass_frac
                  "casualty_expectation")
 
 
+#: a robust optimisation's columns after those (from each design's ``robust`` block)
+ROBUST_COLUMNS = ("demise_probability", "demise_probability_low", "demise_probability_high",
+                  "casualty_expectation_p95", "robust_samples")
+
+
+def _robust_columns(row: dict) -> dict:
+    r = row.get("robust") or {}
+    low, high = r.get("demise_probability_interval") or (None, None)
+    return {"demise_probability": r.get("demise_probability"), "demise_probability_low": low,
+            "demise_probability_high": high,
+            "casualty_expectation_p95": r.get("casualty_expectation_p95"),
+            "robust_samples": r.get("samples")}
+
+
 def front_csv(front: list[dict]) -> str:
+    robust = any("robust" in row for row in front)
     out = io.StringIO()
-    writer = csv.DictWriter(out, FRONT_COLUMNS, extrasaction="ignore")
+    writer = csv.DictWriter(out, FRONT_COLUMNS + (ROBUST_COLUMNS if robust else ()),
+                            extrasaction="ignore")
     writer.writeheader()
-    writer.writerows(front)
+    writer.writerows(row | _robust_columns(row) if robust else row for row in front)
     return out.getvalue()
 
 

@@ -22,7 +22,15 @@ Scenario (:class:`Scenario`, pydantic, ``extra="forbid"``, every field defaulted
                      "max_impact_energy_j": null},
      "survivability": {"formulation": "poisson", "d_p_max_mm": 10, "alpha_max_deg": 63.15,
                        "cf_ball_method": "circle"},
-     "objectives": {"lmf_resolution": 0.001, "pnp_resolution": 0}}
+     "objectives": {"lmf_resolution": 0.001, "pnp_resolution": 0},
+     "uncertainty": null}
+
+``uncertainty`` (:class:`UncertaintySpec`, optional): robust design. Each design's demise half
+then also flies the tanks through N sampled re-entries (the same N draws for every design:
+:mod:`.uncertainty`), and the objective ``objectives.demise`` may be ``demise_probability``
+(the probability that every tank demises, maximised) or ``casualty_expectation_p95`` (the 95th
+percentile of the tanks' E_c, minimised), the constraints ``min_demise_probability`` and
+``max_casualty_expectation_p95`` bound them. Without it, nothing of the above exists.
 
 ``objectives`` (:class:`ObjectivesSpec`): the grid on which LMF and PNP are compared when
 designs are ranked (LMF on the 1e-3 of the demise model's convergence by default); the reported
@@ -60,6 +68,7 @@ from models.mission import cube_side_m, mission_budget
 from models.survivability.penetration import ALPHA_MAX_DEG, D_P_MAX_M
 from models.tanks import (K2_POLYGON, MAX_TANKS, SAFETY_FACTOR, SHAPES, layout_violation,
                           tank_outer_radius, tank_positions)
+from services.analyses.campaign_schema import CorrelationIn, Method, UncertaintyIn
 from services.analyses.mission import MAX_ALTITUDE_KM, MIN_ALTITUDE_KM, MissionConstants
 from services.analyses.reentry_schema import (BoxDiameter, InitialStateIn, coefficient_errors,
                                              coefficient_overrides)
@@ -216,6 +225,12 @@ class ConstraintsSpec(StrictModel):
     max_impact_energy_j: Positive | None = None
     max_casualty_expectation: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] | None = Field(
         None, description="the tanks' expected casualties E_c (e.g. 1e-4): constrained domination")
+    min_demise_probability: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] | None = Field(
+        None, description="robust design (needs `uncertainty`): the fraction of the N samples "
+                          "in which every tank demises is at least this (e.g. 0.95)")
+    max_casualty_expectation_p95: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] | None = Field(
+        None, description="robust design (needs `uncertainty`): the 95th percentile of the "
+                          "tanks' E_c over the N samples is at most this (e.g. 1e-4)")
 
 
 class CasualtySpec(StrictModel):
@@ -246,11 +261,41 @@ class ObjectivesSpec(StrictModel):
 
     lmf_resolution: Annotated[float, Field(ge=0, le=0.1)] = 1e-3
     pnp_resolution: Annotated[float, Field(ge=0, le=0.1)] = 0.0
-    demise: Literal["liquid_mass_fraction", "casualty_expectation"] = Field(
+    demise: Literal["liquid_mass_fraction", "casualty_expectation", "demise_probability",
+                    "casualty_expectation_p95"] = Field(
         "liquid_mass_fraction",
         description="the demise objective: LMF (maximised), or the tanks' casualty expectation "
                     "E_c (minimised, ranked as the score 1 / (1 + E_c / 1e-4), which orders "
-                    "designs as E_c does and keeps the hypervolume in the unit square)")
+                    "designs as E_c does and keeps the hypervolume in the unit square); with "
+                    "`uncertainty`, the probability that every tank demises over the N samples "
+                    "(maximised) or the 95th percentile of the tanks' E_c over them (minimised, "
+                    "ranked as the same score)")
+
+
+#: the objectives and constraints that read the robust statistics of the uncertainty block
+ROBUST_OBJECTIVES = ("demise_probability", "casualty_expectation_p95")
+ROBUST_CONSTRAINTS = ("min_demise_probability", "max_casualty_expectation_p95")
+
+
+class UncertaintySpec(StrictModel):
+    """Robust design: N sampled re-entries per design, the same N for every design (common
+    random numbers: sample k's inputs depend only on (seed, k), as a campaign's). The
+    ``uncertainties`` and ``correlations`` are a campaign's (services.analyses.campaign_schema),
+    their paths fields of each design's re-entry configuration
+    (:func:`services.optimisation.design_reentry.design_reentry_document`), which the scenario's
+    re-entry part fills: ``initial_state.<field>`` (``reentry.initial_state``),
+    ``options.breakup_altitude_km`` (``reentry.breakup_altitude_km``),
+    ``options.coefficients.<NAME>`` (``reentry.coefficients``), ``materials.<name>.<property>``
+    (a material of the wall or the design space), ``orbit.inclination_deg`` (where surviving
+    tanks fall: E_c only) and ``reentry_year`` (``casualty.reentry_year``)."""
+
+    samples: Annotated[int, Field(ge=1)] = Field(
+        32, description="N sampled re-entries per design (at most the deployment's "
+                        "DEMISURV_MAX_ROBUST_SAMPLES)")
+    seed: Annotated[int, Field(ge=0, lt=2**63)] = 0
+    method: Method = "monte_carlo"
+    uncertainties: Annotated[list[UncertaintyIn], Field(min_length=1)]
+    correlations: list[CorrelationIn] = Field(default_factory=list)
 
 
 class Scenario(StrictModel):
@@ -269,6 +314,7 @@ class Scenario(StrictModel):
     survivability: SurvivabilityOptions = SurvivabilityOptions()
     objectives: ObjectivesSpec = ObjectivesSpec()
     casualty: CasualtySpec = CasualtySpec()
+    uncertainty: UncertaintySpec | None = None
 
 
 def canonical_json(obj) -> str:
@@ -293,8 +339,12 @@ def scenario_key(scenario: Scenario, materials: Mapping[str, Material] | None = 
     """sha256 of the canonical JSON of what changes a design's evaluation (the design cache
     key): every block except ``optimiser``, ``design_space`` and ``objectives``, plus :data:`PROBLEM_VERSION`
     and, when ``materials`` is given, the properties of the materials the scenario names (pass
-    it when user materials may be redefined)."""
-    payload = scenario.model_dump(mode="json", exclude={"optimiser", "design_space", "objectives"})
+    it when user materials may be redefined). ``uncertainty`` counts only when given, so a
+    scenario without it keys its designs as before it existed."""
+    exclude = {"optimiser", "design_space", "objectives"}
+    if scenario.uncertainty is None:
+        exclude.add("uncertainty")
+    payload = scenario.model_dump(mode="json", exclude=exclude)
     payload["problem_version"] = PROBLEM_VERSION
     if population is not None and scenario.constraints.max_casualty_expectation is not None:
         payload["population"] = population  # the stored violation depends on it
@@ -317,9 +367,13 @@ def survivability_request(sc: Scenario) -> SurvivabilityRequest:
 
 
 
-def check_scenario(scenario: Scenario, materials: Mapping[str, Material]) -> None:
+def check_scenario(scenario: Scenario, materials: Mapping[str, Material],
+                   max_uncertainty_samples: int | None = None, population=None) -> None:
     """Semantic checks a schema cannot express, against the deployment's material table;
-    raises InputError naming every bad field."""
+    raises InputError naming every bad field. The uncertainty block is checked as a campaign
+    (:func:`services.optimisation.uncertainty.check_uncertainty`: at most
+    ``max_uncertainty_samples`` samples, the casualty inputs against ``population``, default
+    the shipped grid) once the rest holds."""
     errors: list[tuple[tuple, str]] = []
     for i, name in enumerate(scenario.design_space.materials):
         if name not in materials:
@@ -356,6 +410,11 @@ def check_scenario(scenario: Scenario, materials: Mapping[str, Material]) -> Non
         errors.extend(_fit_errors(scenario))
     if errors:
         raise InputError(errors)
+    from models.casualty.population import default_grid
+    from services.optimisation.uncertainty import check_uncertainty  # it builds on this module
+
+    check_uncertainty(scenario, materials, max_uncertainty_samples,
+                      default_grid() if population is None else population)
 
 
 def _fit_errors(scenario: Scenario) -> list[tuple[tuple, str]]:

@@ -151,12 +151,14 @@ def expand(request: StudyRequest, max_cells: int) -> list[Cell]:
     return cells
 
 
-def check_cells(cells: list[Cell], materials: Mapping[str, Material]) -> None:
-    """:func:`check_scenario` of every cell; InputError naming ``cells[i].<field>``."""
+def check_cells(cells: list[Cell], materials: Mapping[str, Material],
+                check=check_scenario) -> None:
+    """``check`` (:func:`check_scenario`, or the gateway's with its limits) of every cell;
+    InputError naming ``cells[i].<field>``."""
     errors = []
     for cell in cells:
         try:
-            check_scenario(cell.scenario, materials)
+            check(cell.scenario, materials)
         except InputError as exc:
             errors += [(("cells", cell.index, *loc), f"{message} (cell {describe(cell.values)})")
                        for loc, message in exc.errors]

@@ -190,6 +190,10 @@ class DesignEvaluation(Base):
     constraint_violation: Mapped[float | None] = mapped_column(Float, nullable=True)
     casualty_area_m2: Mapped[float | None] = mapped_column(Float, nullable=True)  # the tanks'
     probability_of_no_penetration: Mapped[float | None] = mapped_column(Float, nullable=True)
+    # a robust scenario's (an uncertainty block): over its N samples, the fraction in which
+    # every tank demises and the 95th percentile of the tanks' E_c
+    demise_probability: Mapped[float | None] = mapped_column(Float, nullable=True)
+    casualty_expectation_p95: Mapped[float | None] = mapped_column(Float, nullable=True)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
 
 

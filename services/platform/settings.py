@@ -55,6 +55,9 @@ class Settings(BaseSettings):
                                      "for longer than this is sent again")
     max_campaign_samples: int = Field(100000, gt=0, description="the most samples a re-entry "
                                       "campaign may ask for")
+    max_robust_samples: int = Field(1024, gt=0, description="the most sampled re-entries per "
+                                    "design a robust optimisation (a scenario's uncertainty "
+                                    "block) may ask for")
     campaign_pilot_samples: int = Field(
         64, gt=0, description="a campaign's first wave: its model time per sample sizes the "
         "chunks of the next waves (and, with a target half-width, the smallest wave)")

@@ -116,6 +116,50 @@ EVALUATION = {
     "objectives.lmf_resolution": _set("objectives.lmf_resolution", 0.01),
     "objectives.pnp_resolution": _set("objectives.pnp_resolution", 0.01),
 }
+#: robust design: a small uncertainty block (8 samples); its fields, the robust objectives and
+#: constraints are perturbed on it (each changes the designs' statistics or the provenance,
+#: which echoes the block)
+ROBUST_BASE = BASE | {"uncertainty": {"samples": 8, "seed": 1, "uncertainties": [
+    {"path": "options.breakup_altitude_km", "distribution": "uniform", "low": 70, "high": 86},
+    {"path": "initial_state.flight_path_angle_deg", "distribution": "normal", "mean": -0.1,
+     "sigma": 0.05, "low": -0.5, "high": 0.0},
+    {"path": "options.coefficients.ATMOSPHERE_DENSITY_FACTOR", "distribution": "lognormal",
+     "median": 1.0, "sigma": 0.15, "low": 0.6, "high": 1.6},
+    {"path": "materials.Al-6061-T6.emissivity", "distribution": "triangular", "low": 0.1,
+     "mode": 0.2, "high": 0.4}],
+    "correlations": [{"paths": ["options.breakup_altitude_km",
+                                "initial_state.flight_path_angle_deg"],
+                      "matrix": [[1.0, 0.5], [0.5, 1.0]]}]}}
+_U = "uncertainty.uncertainties."
+
+
+def _triangular(doc):
+    doc["uncertainty"]["uncertainties"][0].update(distribution="triangular", mode=72.0)
+
+
+ROBUST = {
+    "uncertainty.samples": _set("uncertainty.samples", 12),
+    "uncertainty.seed": _set("uncertainty.seed", 2),
+    "uncertainty.method": _set("uncertainty.method", "sobol"),
+    "uncertainty.uncertainties[].path": _set(_U + "3.path", "materials.Ti-6Al-4V.emissivity"),
+    "uncertainty.uncertainties[].distribution": [_triangular],
+    "uncertainty.uncertainties[].low": _set(_U + "0.low", 74.0),
+    "uncertainty.uncertainties[].high": _set(_U + "0.high", 80.0),
+    "uncertainty.uncertainties[].mean": _set(_U + "1.mean", -0.3),
+    "uncertainty.uncertainties[].sigma": _set(_U + "2.sigma", 0.3),
+    "uncertainty.uncertainties[].median": _set(_U + "2.median", 1.3),
+    "uncertainty.uncertainties[].mode": _set(_U + "3.mode", 0.35),
+    "uncertainty.uncertainties[].source": _set(_U + "3.source", "a data sheet"),  # provenance
+    "uncertainty.correlations[].paths": _set("uncertainty.correlations.0.paths", [
+        "initial_state.flight_path_angle_deg", "options.coefficients.ATMOSPHERE_DENSITY_FACTOR"]),
+    "uncertainty.correlations[].matrix": _set("uncertainty.correlations.0.matrix",
+                                              [[1.0, -0.9], [-0.9, 1.0]]),
+    "constraints.min_demise_probability": _set("constraints.min_demise_probability", 0.99),
+    "constraints.max_casualty_expectation_p95": _set("constraints.max_casualty_expectation_p95",
+                                                     1e-7),
+    "objectives.demise": [setter("objectives.demise", "demise_probability"),
+                          setter("objectives.demise", "casualty_expectation_p95")],
+}
 #: single-valued today (the demise model's fast tank entry builds a single wall): any other
 #: value is refused, which is what the test checks
 REFUSED = {"spacecraft.wall.type": _set("spacecraft.wall.type", "honeycomb")}
@@ -137,7 +181,13 @@ OPTIMISATION = {
 
 
 def test_every_field_has_a_perturbation():
-    assert leaf_paths(Scenario) == set(EVALUATION) | set(REFUSED) | set(OPTIMISATION) | set(USER_PERTURBATIONS)
+    assert leaf_paths(Scenario) == (set(EVALUATION) | set(REFUSED) | set(OPTIMISATION)
+                                    | set(USER_PERTURBATIONS) | set(ROBUST))
+
+
+def test_no_uncertainty_field_is_ignored():
+    ignored, refused = check_perturbations(ROBUST_BASE, evaluated, ROBUST, everything)
+    assert ignored == [] and refused == []
 
 
 def test_no_evaluation_field_is_ignored():
