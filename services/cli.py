@@ -172,6 +172,9 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     design = parse_design(data)
     check_design(design, table)
     grid = _population()
+    if args.campaign:
+        emit(_design_campaign(scenario, table, design, grid))
+        return 0
     row = evaluate_design(scenario, table, design, grid)
     emit({k: row[k] for k in ("feasible", "liquid_mass_fraction", "probability_of_no_penetration",
                               "pnp_clipped",
@@ -179,9 +182,26 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
                               "max_pressure_mpa", "impact_energy_j", "casualty_area_m2",
                               "casualty_expectation", "landing_latitude_deg",
                               "landing_longitude_deg")}
+         | ({"robust": row["robust"]} if "robust" in row else {})
          | {"design": design.to_dict(), "constraint_violation": row["constraint_violation"],
             "provenance": provenance(problem_context(scenario, table, grid))})
     return 0
+
+
+def _design_campaign(scenario, table, design, grid) -> dict:
+    """``evaluate --campaign``: the design's re-entry configuration with the scenario's
+    uncertainty block, a campaign whose statistics are the design's robust ones."""
+    from services.optimisation.design_reentry import design_reentry_document
+    from services.optimisation.problem import design_layout, problem_context
+    from services.optimisation.uncertainty import campaign_config
+
+    if scenario.uncertainty is None:
+        raise BadInput(["--campaign: the scenario has no uncertainty block"])
+    layout = design_layout(problem_context(scenario, table, grid), design)
+    if not layout.fits:
+        raise BadInput(["--design: the tanks do not fit inside the structure"])
+    return campaign_config(scenario, design_reentry_document(scenario, design, layout)
+                           ).model_dump(mode="json")
 
 
 def _progress_bar(k: int, n: int, hypervolume: float | None) -> None:
@@ -474,6 +494,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--design", required=True,
                    help='e.g. \'{"material": "A316", "tanks": 2, "thickness_mm": 1.5, '
                         '"shape": "cylinder"}\'')
+    p.add_argument("--campaign", action="store_true",
+                   help="print the design's re-entry configuration with the scenario's "
+                        "uncertainty block instead: the campaign (demisurv campaign, POST "
+                        "/v1/reentry-campaigns) whose statistics are the design's robust ones")
     p = add("optimise", cmd_optimise, "optimise a scenario's tank design: on a running service "
             "(--api) or locally (--local); writes front.json, front.csv, front.png")
     p.add_argument("file", help="scenario JSON file")

@@ -57,3 +57,33 @@ def test_optimise_refuses_an_invalid_scenario_naming_the_field(tmp_path):
     path.write_text(json.dumps(scenario))
     out = run("optimise", str(path), "--local", "--out", str(tmp_path / "out"))
     assert out.returncode == 2 and "optimiser.population" in out.stderr
+
+
+def test_evaluate_campaign_prints_the_campaign_whose_statistics_are_the_designs(tmp_path):
+    # robust design: the design's re-entry configuration with the scenario's uncertainty block,
+    # run by `demisurv campaign`, gives the robust statistics `demisurv evaluate` reports
+    scenario = json.loads((ROOT / "examples/optimisation/robust.json").read_text())
+    scenario["uncertainty"]["samples"] = 16
+    path = tmp_path / "robust.json"
+    path.write_text(json.dumps(scenario))
+    design = '{"material": "Al-6061-T6", "tanks": 2, "thickness_mm": 1.0, "shape": "cylinder"}'
+    evaluated = run("evaluate", "--scenario", str(path), "--design", design)
+    assert evaluated.returncode == 0, evaluated.stderr
+    robust = json.loads(evaluated.stdout)["robust"]
+    printed = run("evaluate", "--scenario", str(path), "--design", design, "--campaign")
+    assert printed.returncode == 0, printed.stderr
+    config = tmp_path / "campaign.json"
+    config.write_text(printed.stdout)
+    campaign = run("campaign", str(config), "--samples", "16", "--seed", "1", "--local",
+                   "--quiet")
+    assert campaign.returncode == 0, campaign.stderr
+    tank = next(f for f in json.loads(campaign.stdout)["fragments"] if f["id"] == 1)
+    assert robust["all_tanks_demised"] == 16 - tank["survivals"]
+    assert robust["samples"] == 16
+
+
+def test_evaluate_campaign_needs_an_uncertainty_block():
+    out = run("evaluate", "--scenario", "examples/optimisation/reference.json", "--design",
+              '{"material": "A316", "tanks": 2, "thickness_mm": 1.5, "shape": "cylinder"}',
+              "--campaign")
+    assert out.returncode == 2 and "no uncertainty block" in out.stderr
