@@ -63,7 +63,10 @@ violations, so constrained domination (feasible first, then smaller violation) r
 * ``min_pressure_mpa``: ``max(0, 1 - p_max / p_min)``;
 * ``max_mass_ratio``: ``max(0, ratio / ratio_max - 1)``;
 * ``max_impact_energy_j``: ``max(0, E / E_max - 1)`` (only for designs that fit; pressure and
-  mass ratio are geometry and count for every design).
+  mass ratio are geometry and count for every design);
+* with an uncertainty block (robust design, :mod:`.robust`), ``min_demise_probability``:
+  ``max(0, 1 - P / P_min)`` and ``max_casualty_expectation_p95``: ``max(0, E95 / E_max - 1)``,
+  from the ``robust`` statistics the demise half and ``combine``'s record then carry.
 """
 
 from __future__ import annotations
@@ -242,7 +245,9 @@ def evaluate_demise(ctx: ProblemContext, design: Design, layout: TankLayout) -> 
 
     ``{"feasible", "liquid_mass_fraction", "demised", "demise_altitude_km", "end",
     "final_mass_kg" (one tank), "impact_energy_j" (one tank), "casualty_area_m2" (all),
-    "landing_latitude_deg", "landing_longitude_deg" (None unless a tank reaches the ground)}``;
+    "landing_latitude_deg", "landing_longitude_deg" (None unless a tank reaches the ground)}``,
+    and with an uncertainty block ``"robust"``, the statistics over its N sampled re-entries
+    (:func:`services.optimisation.robust.robust_demise`);
     ``{"feasible": False, "layout_violation"}`` without any simulation when it does not fit.
     """
     if not layout.fits:
@@ -252,7 +257,7 @@ def evaluate_demise(ctx: ProblemContext, design: Design, layout: TankLayout) -> 
                            **ctx.demise_kwargs())
     robust = {} if ctx.scenario.uncertainty is None else {
         "robust": robust_demise(ctx.uncertain_samples, design, layout)}
-    return robust | {"feasible": True, "liquid_mass_fraction": float(r.liquid_mass_fraction),
+    return {"feasible": True, "liquid_mass_fraction": float(r.liquid_mass_fraction),
             "demised": bool(r.demised),
             "demise_altitude_km": None if r.demise_altitude_m is None
             else float(r.demise_altitude_m) / 1e3,
@@ -260,7 +265,7 @@ def evaluate_demise(ctx: ProblemContext, design: Design, layout: TankLayout) -> 
             "impact_energy_j": float(r.impact_energy_j),
             "casualty_area_m2": float(r.casualty_area_m2),
             "landing_latitude_deg": _degrees(r.landing_latitude_rad),
-            "landing_longitude_deg": _degrees(r.landing_longitude_rad, wrap=True)}
+            "landing_longitude_deg": _degrees(r.landing_longitude_rad, wrap=True)} | robust
 
 
 def _degrees(angle_rad: float | None, wrap: bool = False) -> float | None:
@@ -382,12 +387,14 @@ def scored_fitness(ctx: ProblemContext, lmf: float | None, violation: float, pnp
     if lmf is None or pnp is None:
         return [0.0, 0.0, violation]
     o = ctx.scenario.objectives
-    demise = {"liquid_mass_fraction": lambda: lmf,
-              "casualty_expectation": lambda: casualty_score(
-                  ctx.casualty_expectation(casualty_area_m2)),
-              "demise_probability": lambda: demise_probability,
-              "casualty_expectation_p95": lambda: casualty_score(casualty_expectation_p95),
-              }[o.demise]()
+    if o.demise == "liquid_mass_fraction":
+        demise = lmf
+    elif o.demise == "casualty_expectation":
+        demise = casualty_score(ctx.casualty_expectation(casualty_area_m2))
+    elif o.demise == "demise_probability":
+        demise = demise_probability
+    else:  # casualty_expectation_p95
+        demise = casualty_score(casualty_expectation_p95)
     return [ranked(demise, o.lmf_resolution), ranked(pnp, o.pnp_resolution), violation]
 
 
@@ -416,7 +423,7 @@ def combine(ctx: ProblemContext, design: Design, layout: TankLayout,
                                     scores.get("casualty_expectation_p95"))
     robust = {} if ctx.scenario.uncertainty is None else {
         "robust": demise_half.get("robust") if fits else None}
-    return robust | {
+    return {
         "feasible": cv == 0.0,
         "liquid_mass_fraction": lmf,
         "probability_of_no_penetration": pnp,
@@ -433,24 +440,26 @@ def combine(ctx: ProblemContext, design: Design, layout: TankLayout,
         **design.to_dict(),
         "objectives": objectives,
         "constraint_violation": cv,
-    }
+    } | robust
 
 
 def provenance(ctx: ProblemContext) -> dict:
     """What produced every design of the scenario: the problem version and the design-cache key,
     the demise block (coefficients with their sources, the box diameter choice) and the
     survivability block (environment epoch, flux-element factor, inclination distribution,
-    formulation, PNP form, validity warnings), with the materials of the design space."""
+    formulation, PNP form, validity warnings), with the materials of the design space; and
+    the uncertainty block of a robust scenario."""
     sc = ctx.scenario
     names = [sc.spacecraft.wall.material, *sc.design_space.materials]
     uncertainty = {} if sc.uncertainty is None else {"uncertainty": sc.uncertainty.model_dump(
         mode="json") | {"common_random_numbers": "sample k's inputs depend only on (seed, k): "
                                                  "every design meets the same samples"}}
-    return uncertainty | {"problem_version": PROBLEM_VERSION, "scenario_key": ctx.key,
+    return {"problem_version": PROBLEM_VERSION, "scenario_key": ctx.key,
             "demise": demise_provenance(sc.reentry.overrides(), sc.reentry.box_equivalent_diameter,
                                         ctx.materials, names),
             "survivability": survivability_provenance(ctx.survivability_scenario.environment,
-                                                      sc.survivability, ctx.materials, names)}
+                                                      sc.survivability, ctx.materials, names)
+            } | uncertainty
 
 
 def fitness(row: Mapping[str, Any]) -> list[float]:
