@@ -213,7 +213,7 @@ def _progress_bar(k: int, n: int, hypervolume: float | None) -> None:
 
 
 def _write_front(out_dir: str, front: list[dict], evaluated: list[dict] | None,
-                 png: bytes | None = None) -> None:
+                 png: bytes | None = None, demise: str = "liquid_mass_fraction") -> None:
     import pathlib
 
     from services.optimisation.results import front_csv
@@ -225,7 +225,7 @@ def _write_front(out_dir: str, front: list[dict], evaluated: list[dict] | None,
     if png is None:
         from services.optimisation.plots import front_figure
 
-        png = front_figure(front, "png", all_points=evaluated)
+        png = front_figure(front, "png", all_points=evaluated, demise=demise)
     (out / "front.png").write_bytes(png)
     print(f"\nfront: {len(front)} designs in {out}/front.json, front.csv, front.png",
           file=sys.stderr)
@@ -238,7 +238,8 @@ def cmd_optimise(args: argparse.Namespace) -> int:
         scenario, table = _scenario(args.file)
         result = run_local(scenario, table, args.processes, on_generation=_progress_bar,
                            population=_population())
-        _write_front(args.out, result["front"], result["evaluated"])
+        _write_front(args.out, result["front"], result["evaluated"],
+                     demise=scenario.objectives.demise)
         return 0
     return _optimise_remote(args)
 

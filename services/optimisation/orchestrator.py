@@ -310,8 +310,9 @@ def _finish(session: Session, p: JobProblem, job_id: str, generation: int,
         "provenance": problem.provenance(p.context),
     }
     counts["hypervolume"] = result["hypervolume"]
-    artifacts = {"front.png": ("image/png", front_figure(front, "png", all_points=rows)),
-                 "front.svg": ("image/svg+xml", front_figure(front, "svg", all_points=rows))}
+    axis = {"all_points": rows, "demise": p.scenario.objectives.demise}
+    artifacts = {"front.png": ("image/png", front_figure(front, "png", **axis)),
+                 "front.svg": ("image/svg+xml", front_figure(front, "svg", **axis))}
     if p.kind == KIND_DESIGN_SWEEP:
         result["designs"] = rows
         artifacts["trends.png"] = ("image/png", trend_figure(rows, "png"))

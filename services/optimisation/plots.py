@@ -59,9 +59,25 @@ def _finite(x) -> bool:
     return x is not None and math.isfinite(float(x))
 
 
-def _plotted(rows: Iterable[dict]) -> list[dict]:
+#: the x axis of a robust optimisation's front (``objectives.demise``): the statistic it ranks
+#: by, read from each design's ``robust`` block, and its label; any other objective plots LMF
+ROBUST_AXES = {
+    "demise_probability": "probability that every tank demises over the samples (maximise; "
+                          "bars: 95 % Wilson interval)",
+    "casualty_expectation_p95": "95th percentile of the tanks' casualty expectation E_c over "
+                                "the samples (minimise)",
+}
+
+
+def _demise_value(row: dict, demise: str) -> float | None:
+    if demise not in ROBUST_AXES:
+        return row.get("liquid_mass_fraction")
+    return (row.get("robust") or {}).get(demise)
+
+
+def _plotted(rows: Iterable[dict], demise: str = "liquid_mass_fraction") -> list[dict]:
     return [r for r in rows
-            if _finite(r.get("liquid_mass_fraction")) and _finite(r.get("probability_of_no_penetration"))]
+            if _finite(_demise_value(r, demise)) and _finite(r.get("probability_of_no_penetration"))]
 
 
 def in_typical_range(row: dict, mass_ratio: Sequence[float] = TYPICAL_MASS_RATIO,
@@ -96,33 +112,45 @@ def front_figure(rows: Sequence[dict], fmt: str = "png", **options) -> bytes:
 
 def build_front_figure(rows: Sequence[dict], *, all_points: Sequence[dict] | None = None,
                        title: str | None = None, mass_ratio_range: Sequence[float] = TYPICAL_MASS_RATIO,
-                       pressure_range_mpa: Sequence[float] = TYPICAL_PRESSURE_MPA, dpi: int = 110) -> Figure:
-    """The :class:`~matplotlib.figure.Figure` of :func:`front_figure`."""
-    front = _plotted(rows)
+                       pressure_range_mpa: Sequence[float] = TYPICAL_PRESSURE_MPA, dpi: int = 110,
+                       demise: str = "liquid_mass_fraction") -> Figure:
+    """The :class:`~matplotlib.figure.Figure` of :func:`front_figure`; ``demise`` (the
+    scenario's ``objectives.demise``) puts a robust statistic on the x axis
+    (:data:`ROBUST_AXES`), the demise probability with its Wilson interval as bars."""
+    front = _plotted(rows, demise)
+
+    def x(r: dict) -> float:
+        return _demise_value(r, demise)
+
     fig = Figure(figsize=(8.5, 6), dpi=dpi, layout="constrained")
     ax = fig.subplots()
     if all_points:
-        cloud = _plotted(all_points)
-        ax.scatter([r["liquid_mass_fraction"] for r in cloud], [r["probability_of_no_penetration"] for r in cloud],
+        cloud = _plotted(all_points, demise)
+        ax.scatter([x(r) for r in cloud], [r["probability_of_no_penetration"] for r in cloud],
                    s=10, color="0.82", linewidths=0, zorder=1)
     colours = _colours(r["material"] for r in front)
     if front:
-        ordered = sorted(front, key=lambda r: (r["liquid_mass_fraction"], -r["probability_of_no_penetration"]))
-        ax.plot([r["liquid_mass_fraction"] for r in ordered], [r["probability_of_no_penetration"] for r in ordered],
+        ordered = sorted(front, key=lambda r: (x(r), -r["probability_of_no_penetration"]))
+        ax.plot([x(r) for r in ordered], [r["probability_of_no_penetration"] for r in ordered],
                 color="0.45", linewidth=0.8, zorder=2)
+    if front and demise == "demise_probability":
+        low = [x(r) - r["robust"]["demise_probability_interval"][0] for r in front]
+        high = [r["robust"]["demise_probability_interval"][1] - x(r) for r in front]
+        ax.errorbar([x(r) for r in front], [r["probability_of_no_penetration"] for r in front],
+                    xerr=[low, high], fmt="none", ecolor="0.6", elinewidth=0.8, zorder=2)
     groups: dict[tuple, list[dict]] = {}
     for r in front:
         key = (r["material"], int(r["tanks"]), in_typical_range(r, mass_ratio_range, pressure_range_mpa))
         groups.setdefault(key, []).append(r)
     for (material, tanks, typical), members in sorted(groups.items()):
         colour = colours[material]
-        ax.scatter([r["liquid_mass_fraction"] for r in members],
+        ax.scatter([x(r) for r in members],
                    [r["probability_of_no_penetration"] for r in members],
                    marker=_marker(tanks), s=52, linewidths=1.4, zorder=3,
                    facecolors=colour if typical else "white", edgecolors=colour)
     if not front:
         ax.text(0.5, 0.5, "no feasible design", transform=ax.transAxes, ha="center", va="center", color="0.4")
-    ax.set_xlabel(LMF_LABEL)
+    ax.set_xlabel(ROBUST_AXES.get(demise, LMF_LABEL))
     ax.set_ylabel(PNP_LABEL)
     ax.grid(True, color="0.92")
     ax.set_title(title or f"Pareto front: {len(front)} designs")

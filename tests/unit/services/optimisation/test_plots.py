@@ -6,6 +6,7 @@ import math
 from pathlib import Path
 
 import pytest
+from matplotlib.collections import LineCollection, PathCollection
 from matplotlib.colors import to_rgba
 
 from services.optimisation import plots as front_plot
@@ -117,3 +118,21 @@ def test_trend_figure_a_column_per_material_a_line_per_shape_and_tank_count_gaps
 def test_plots_use_the_object_oriented_api_only():
     source = Path(front_plot.__file__).read_text()
     assert "import matplotlib.pyplot" not in source and "from matplotlib import pyplot" not in source
+
+
+def test_a_robust_front_plots_its_statistic_with_the_wilson_interval():
+    # robust design: x is the probability that every tank demises (the objective), not LMF
+    robust = [r | {"robust": {"demise_probability": p, "demise_probability_interval": [lo, hi]}}
+              for r, (p, lo, hi) in zip(FRONT, [(0.9, 0.75, 0.97), (0.5, 0.33, 0.67),
+                                                  (0.25, 0.12, 0.43), (0.0, 0.0, 0.1)])]
+    ax = build_front_figure(robust, demise="demise_probability").axes[0]
+    assert ax.get_xlabel().startswith("probability that every tank demises")
+    points = [c for c in ax.collections if isinstance(c, PathCollection)]
+    xs = {round(float(x), 6) for coll in points for x, _ in coll.get_offsets()}
+    assert {0.9, 0.5, 0.25, 0.0} <= xs and not {0.95, 0.7, 0.4, 0.1} & xs
+    bars = [c for c in ax.collections if isinstance(c, LineCollection)]
+    spans = sorted(tuple(round(float(v), 6) for v in seg[:, 0]) for seg in bars[0].get_segments())
+    assert spans == sorted([(0.75, 0.97), (0.33, 0.67), (0.12, 0.43), (0.0, 0.1)])
+    # any other objective keeps LMF on the x axis
+    assert build_front_figure(robust, demise="casualty_expectation").axes[0].get_xlabel() \
+        .startswith("liquid mass fraction")
