@@ -91,3 +91,6 @@ def test_the_robust_front_equals_the_local_run_and_its_csv_carries_the_statistic
     rows = list(csv.DictReader(io.StringIO(text)))
     assert [float(r["demise_probability"]) for r in rows] == \
         [row["robust"]["demise_probability"] for row in finished["result"]["front"]]
+    with stack.client() as c:
+        svg = c.get(f"{finished['location']}/front.svg").text
+    assert "probability that every tank demises" in svg  # the objective on the x axis
