@@ -105,8 +105,6 @@ def checked_inputs(scenario: Scenario, materials: Mapping[str, Material]
                    ) -> tuple[list[Input], list]:
     """The block's inputs and correlated groups, as a campaign checks them (the gateway has
     checked the rest)."""
-    from services.analyses.campaign_schema import checked_inputs as campaign_inputs
-
     config = campaign_config(scenario)
     inputs = campaign_inputs(config, materials)
     return inputs, correlation_groups(config, inputs)

@@ -176,7 +176,7 @@ def test_a_robust_objective_ranks_by_its_statistic(materials, objective, statist
 def test_the_robust_constraints_are_relative_violations(materials):
     d = DESIGNS[0]
     base = evaluate_design(robust_scenario(), materials, d)["robust"]
-    p, ec95 = base["demise_probability"], base["casualty_expectation_p95"]
+    p = base["demise_probability"]
     assert 0 < p < 1
     strict = evaluate_design(robust_scenario(constraints={"min_demise_probability": 1.0}),
                              materials, d)
