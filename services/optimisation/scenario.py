@@ -339,11 +339,14 @@ def scenario_key(scenario: Scenario, materials: Mapping[str, Material] | None = 
     """sha256 of the canonical JSON of what changes a design's evaluation (the design cache
     key): every block except ``optimiser``, ``design_space`` and ``objectives``, plus :data:`PROBLEM_VERSION`
     and, when ``materials`` is given, the properties of the materials the scenario names (pass
-    it when user materials may be redefined). ``uncertainty`` counts only when given, so a
-    scenario without it keys its designs as before it existed."""
-    exclude = {"optimiser", "design_space", "objectives"}
+    it when user materials may be redefined). ``uncertainty`` and the robust constraints count
+    only when given, so a scenario without them keys its designs as before they existed."""
+    exclude: dict = {"optimiser": True, "design_space": True, "objectives": True}
     if scenario.uncertainty is None:
-        exclude.add("uncertainty")
+        exclude["uncertainty"] = True
+    unset = {name for name in ROBUST_CONSTRAINTS if getattr(scenario.constraints, name) is None}
+    if unset:
+        exclude["constraints"] = unset
     payload = scenario.model_dump(mode="json", exclude=exclude)
     payload["problem_version"] = PROBLEM_VERSION
     if population is not None and scenario.constraints.max_casualty_expectation is not None:

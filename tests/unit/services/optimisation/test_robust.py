@@ -216,6 +216,30 @@ def test_the_uncertainty_block_is_part_of_the_design_cache_key(scenario, materia
                         materials) == key  # the objective is not the evaluation
 
 
+def test_without_robust_design_the_cache_key_is_what_it_was_before(materials):
+    # the payload hashed before robust design existed: no uncertainty block, no robust
+    # constraint fields (so designs cached then are found again)
+    import hashlib
+
+    from services.optimisation.scenario import (PROBLEM_VERSION, ROBUST_CONSTRAINTS,
+                                                canonical_json, material_payload)
+
+    for sc in (Scenario(), Scenario.model_validate({"constraints": {
+            "max_casualty_expectation": 1e-4}})):
+        payload = sc.model_dump(mode="json", exclude={"optimiser", "design_space",
+                                                      "objectives", "uncertainty"})
+        for name in ROBUST_CONSTRAINTS:
+            del payload["constraints"][name]
+        payload |= {"problem_version": PROBLEM_VERSION, "population": "grid",
+                    "materials": material_payload(sc, materials)}
+        if sc.constraints.max_casualty_expectation is None:
+            del payload["population"]
+        expected = hashlib.sha256(canonical_json(payload).encode()).hexdigest()
+        assert scenario_key(sc, materials, "grid") == expected
+    robust = robust_scenario(constraints={"min_demise_probability": 0.9})
+    assert scenario_key(robust, materials) != scenario_key(robust_scenario(), materials)
+
+
 def test_without_an_uncertainty_block_a_design_has_no_robust_fields(materials):
     sc = Scenario.model_validate(REFERENCE_SCENARIO)
     c = problem_context(sc, materials)
