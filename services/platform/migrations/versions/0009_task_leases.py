@@ -3,14 +3,14 @@ records the last (``started_at``); the reconciler's queries get indexes. The lea
 PostgreSQL advisory lock held by the worker's connection (services.platform.leases): no row.
 
 Revision ID: 0009
-Revises: 0007
+Revises: 0008
 Create Date: 2026-12-15
 """
 import sqlalchemy as sa
 from alembic import op
 
 revision = "0009"
-down_revision = "0007"
+down_revision = "0008"
 branch_labels = None
 depends_on = None
 
