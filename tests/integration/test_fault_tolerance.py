@@ -283,3 +283,14 @@ def test_a_lease_is_seen_by_the_reconciler_while_held_and_not_after(stack):
             assert second is None
     with engine.connect() as c:
         assert unit.key not in leases.held(c)
+
+
+def test_a_task_beyond_its_soft_time_limit_fails_its_job_in_a_solo_worker(stack):
+    # Celery's solo pool enforces no time limit: workers.limits arms it (SIGALRM)
+    swap(stack, "demise", analysis_time_limit_s=1, test_fault="sleep=20:reentry_analysis")
+    try:
+        job = finished(stack, post(stack, "/v1/reentry-analyses", REENTRY), 60)
+    finally:
+        swap(stack, "demise")
+    assert job["status"] == "failed"
+    assert job["error"]["type"] == "SoftTimeLimitExceeded"
