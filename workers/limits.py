@@ -21,6 +21,7 @@ import resource
 import signal
 
 from billiard.exceptions import SoftTimeLimitExceeded
+from billiard.process import current_process
 from celery import signals
 
 from services.platform.settings import Settings
@@ -54,9 +55,12 @@ def install(settings: Settings) -> None:
     """Connect the limits to the worker's signals (called by the worker's Celery app)."""
 
     @signals.worker_process_init.connect(weak=False)
-    def _prefork_child(**_):  # a prefork child: Celery enforces the time limits
-        _state["pool_child"] = True
-        cap_memory(settings)
+    def _pool_process(**_):
+        # a prefork child (Celery enforces the time limits there); the solo pool sends this
+        # signal too, in the worker's own process
+        if current_process().name != "MainProcess":
+            _state["pool_child"] = True
+            cap_memory(settings)
 
     @signals.worker_init.connect(weak=False)
     def _worker(**_):  # the worker's own process: a solo worker runs its tasks here
