@@ -1,7 +1,7 @@
 # The full stack: PostgreSQL, Redis, the gateway and one worker per queue.
 # Scale out: `docker compose up -d --scale worker-demise=4`, or run the same image on more
 # hosts pointed at the same DEMISURV_DATABASE_URL and DEMISURV_BROKER_URL.
-# Only the gateway is published, on port 8000 of the host; PostgreSQL and Redis are reachable
+# Only the gateway is published, on port 8000 of the host's 127.0.0.1; PostgreSQL and Redis are reachable
 # inside the stack's network only (the host may run its own on 5432 and 6379).
 x-demisurv: &demisurv
   build:
@@ -66,9 +66,11 @@ services:
 
   api:
     <<: *demisurv
+    # inside its container the gateway listens on every interface; the host publishes it on
+    # its loopback only (DEMISURV_PUBLISH_HOST=0.0.0.0 puts it on the host's network)
     command: ["demisurv", "api", "--host", "0.0.0.0", "--port", "8000"]
     ports:
-      - "8000:8000"
+      - "${DEMISURV_PUBLISH_HOST:-127.0.0.1}:8000:8000"
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/readyz', timeout=4)"]
       interval: 5s

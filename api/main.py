@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from fastapi import FastAPI
 
-from api import problems
+from api import docs, problems
 from api.routes import (budgets, campaigns, casualty, health, materials, optimisations,
                         reentry, studies, survivability, sweeps)
+from api.security_headers import SecurityHeaders
 from services.platform.queue import make_celery
 from services.platform.settings import Settings, get_settings
 
@@ -17,9 +18,22 @@ DESCRIPTION = (
 )
 
 
+class Gateway(FastAPI):
+    def build_middleware_stack(self):
+        # outermost, around Starlette's ServerErrorMiddleware: a 500 carries the headers too
+        settings = self.state.settings
+        return SecurityHeaders(super().build_middleware_stack(),
+                               docs_paths=docs.DOCS_PATHS if settings.docs else (),
+                               hsts_max_age_s=settings.hsts_max_age_s)
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
-    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION)
+    # FastAPI's own /docs and /redoc load their assets from a CDN: ours (api.docs) do not
+    app = Gateway(title="demisurv", version="0.1.0", description=DESCRIPTION,
+                  docs_url=None, redoc_url=None)
     app.state.settings = settings or get_settings()
+    if app.state.settings.docs:
+        docs.install(app)
     app.state.celery = make_celery(app.state.settings)  # a client: sends tasks by name
     problems.install(app)
     for module in (health, materials, budgets, sweeps, reentry, casualty, campaigns,

@@ -346,7 +346,11 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_api(args: argparse.Namespace) -> int:
     import uvicorn
 
-    uvicorn.run("api.main:create_app", factory=True, host=args.host, port=args.port,
+    from services.platform.settings import get_settings
+
+    settings = get_settings()
+    uvicorn.run("api.main:create_app", factory=True, host=args.host or settings.api_host,
+                port=args.port or settings.api_port,
                 workers=args.workers, log_level=args.log_level, access_log=False)
     return 0
 
@@ -493,11 +497,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add("migrate", cmd_migrate, "migrate the database to the latest schema")
     p = add("run", cmd_run, "embedded mode: SQLite, filesystem broker, gateway and one worker")
-    p.add_argument("--host", default=None)
+    p.add_argument("--host", default=None, help="default DEMISURV_API_HOST (127.0.0.1)")
     p.add_argument("--port", type=int, default=None)
     p = add("api", cmd_api, "run the gateway (uvicorn)")
-    p.add_argument("--host", default="0.0.0.0")
-    p.add_argument("--port", type=int, default=8000)
+    p.add_argument("--host", default=None, help="default DEMISURV_API_HOST (127.0.0.1)")
+    p.add_argument("--port", type=int, default=None, help="default DEMISURV_API_PORT (8000)")
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--log-level", default="info")
     p = add("worker", cmd_worker, "run a Celery worker on some queues")

@@ -51,7 +51,8 @@ def run_embedded(settings: Settings, host: str | None = None, port: int | None =
     host = host or settings.api_host
     port = port or settings.api_port
     upgrade(settings.sqlalchemy_url)
-    env = os.environ.copy()
+    # the interactive documentation is on where only this machine reaches the gateway
+    env = {"DEMISURV_DOCS": "true"} | os.environ.copy()
     python = sys.executable
     # Each child in its own session: the shutdown order is ours, not the terminal's.
     worker = subprocess.Popen(

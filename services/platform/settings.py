@@ -70,8 +70,28 @@ class Settings(BaseSettings):
                                                "population_grid_file (required with it)")
     population_grid_kind: Literal["count", "density"] = Field(
         "count", description="population_grid_file holds people per cell or per km^2")
-    api_host: str = "127.0.0.1"
+    api_host: str = Field("127.0.0.1", description="the gateway's address: loopback unless "
+                          "set (the compose stack's container binds 0.0.0.0, published on "
+                          "the host's 127.0.0.1)")
     api_port: int = 8000
+    docs: bool = Field(False, description="serve the interactive API documentation at /docs "
+                       "and /redoc (its assets from the installed package, no CDN); on in "
+                       "embedded mode")
+    hsts_max_age_s: int = Field(0, ge=0, description="behind TLS: send Strict-Transport-"
+                                "Security with this max-age; 0 sends none")
+    readiness_timeout_s: float = Field(1.0, gt=0, description="/readyz: how long to wait for "
+                                       "the workers to answer which queues they consume")
+    readiness_cache_s: float = Field(2.0, ge=0, description="/readyz: its answer is reused "
+                                     "for this long (a probe costs a broadcast to the workers)")
+    max_waiters: int = Field(1000, ge=0, description="most requests one gateway process holds "
+                             "open for Prefer: wait; beyond it a request is answered at once, "
+                             "without Preference-Applied")
+    retention_days: float | None = Field(
+        None, gt=0, description="finished jobs (and studies) older than this are deleted with "
+        "their artifacts and records by the orchestrator's beat; unset keeps them forever")
+    purge_interval_s: float = Field(3600.0, gt=0, description="how often the beat purges "
+                                    "(with retention_days set)")
+    purge_batch: int = Field(100, gt=0, description="jobs deleted per transaction by a purge")
     worker_concurrency: int = Field(1, gt=0, description="processes per worker in embedded mode")
 
     @property

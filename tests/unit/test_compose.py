@@ -87,9 +87,19 @@ def test_a_worker_is_healthy_when_it_answers_by_its_name_that_it_consumes_its_qu
     assert check.endswith(f"""| grep -q '"name": "{queue}"'""")
 
 
-def test_only_the_gateway_is_published_and_on_port_8000():
+def test_only_the_gateway_is_published_and_on_port_8000_of_the_hosts_loopback():
     published = {name: service["ports"] for name, service in SERVICES.items() if "ports" in service}
-    assert published == {"api": ["8000:8000"]}
+    assert list(published) == ["api"] and len(published["api"]) == 1
+    # ${DEMISURV_PUBLISH_HOST:-127.0.0.1}:8000:8000, as compose interpolates it by default
+    host, ports = re.fullmatch(r"\$\{DEMISURV_PUBLISH_HOST:-([^}]+)\}:(.+)",
+                               published["api"][0]).groups()
+    assert (host, ports) == ("127.0.0.1", "8000:8000")
+
+
+def test_inside_its_container_the_gateway_listens_on_every_interface():
+    # the published port reaches the container's interface, not its loopback
+    command = SERVICES["api"]["command"]
+    assert command[command.index("--host") + 1] == "0.0.0.0"
 
 
 def test_gateway_serves_the_app_and_checks_readiness():
