@@ -35,6 +35,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     if app.state.settings.docs:
         docs.install(app)
     app.state.celery = make_celery(app.state.settings)  # a client: sends tasks by name
+    app.state.readiness = health.Readiness(app.state.settings, app.state.celery)
     problems.install(app)
     for module in (health, materials, budgets, sweeps, reentry, casualty, campaigns,
                    survivability, optimisations, studies):

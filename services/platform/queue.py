@@ -141,3 +141,10 @@ def ping_broker(settings: Settings) -> None:
         connection.ensure_connection(max_retries=1, timeout=settings.broker_connect_timeout_s)
         if not settings.broker_url.startswith("filesystem"):
             connection.default_channel.client.ping()
+
+
+def consumed_queues(app: Celery, timeout_s: float) -> set[str]:
+    """The queues some worker consumes, as the workers answering a broadcast within
+    ``timeout_s`` say (``celery inspect active_queues``)."""
+    replies = app.control.inspect(timeout=timeout_s).active_queues() or {}
+    return {queue["name"] for queues in replies.values() for queue in queues}

@@ -161,7 +161,7 @@ def stack(postgres_url, redis_url, tmp_path_factory):
                         "--log-level", "warning"], env, logdir)
     s.processes["api"] = api
     try:
-        wait_until(lambda: http_ok(f"{s.base_url}/readyz"), 60, "gateway ready", [api])
+        wait_until(lambda: http_ok(f"{s.base_url}/healthz"), 60, "gateway up", [api])
         s.start_worker("worker", "demise,survivability,orchestrator", logdir, beat=True)
         yield s
     finally:

@@ -41,7 +41,12 @@ def test_embedded_mode_serves_budgets_and_runs_sweeps_then_stops_cleanly_on_ctrl
     process, base, workdir = embedded
     assert f"is running at {base}" in process.text()
     with httpx.Client(base_url=base, timeout=60) as c:
-        assert c.get("/readyz").json()["checks"] == {"database": "ok", "broker": "ok"}
+        wait_until(lambda: c.get("/readyz").status_code == 200, 60, "a consumer on every queue",
+                   [process])
+        assert c.get("/readyz").json()["checks"] == {
+            "database": "ok", "broker": "ok",
+            "queues": {"demise": "ok", "survivability": "ok", "orchestrator": "ok"}}
+        assert c.get("/docs").status_code == 200  # documented: on in embedded mode
         budget = c.post("/v1/mission-budgets", json={
             "spacecraft_mass_kg": 2000, "cross_section_m2": 7.3, "altitude_km": 800,
             "inclination_deg": 98, "lifetime_years": 10}).json()

@@ -81,7 +81,7 @@ def fragile_stack(tmp_path_factory):
     api = spawn("api", [DEMISURV, "api", "--host", "127.0.0.1", "--port", str(port)], env, logdir)
     stack.processes["api"] = api
     try:
-        wait_until(lambda: http_ok(f"{stack.base_url}/readyz"), 60, "gateway ready", [api])
+        wait_until(lambda: http_ok(f"{stack.base_url}/healthz"), 60, "gateway up", [api])
         for queue in ("demise", "survivability"):
             stack.start_worker(f"worker-{queue}", queue, logdir)
         stack.start_worker("worker-orchestrator", "orchestrator", logdir, beat=True)

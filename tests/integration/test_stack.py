@@ -17,9 +17,13 @@ SWEEP = {"spacecraft_mass_kg": [500, 1000, 2000, 4000], "lifetime_years": [3, 5,
          "altitude_km": [700, 800]}
 
 
-def test_readyz_reports_database_and_broker_ok(stack):
+def test_readyz_reports_database_broker_and_a_consumer_on_each_queue(stack):
     with stack.client() as c:
-        assert c.get("/readyz").json()["checks"] == {"database": "ok", "broker": "ok"}
+        ready = c.get("/readyz")
+        assert ready.status_code == 200, ready.text
+        assert ready.json()["checks"] == {
+            "database": "ok", "broker": "ok",
+            "queues": {"demise": "ok", "survivability": "ok", "orchestrator": "ok"}}
 
 
 def test_mission_budget_is_computed_inline(stack):
@@ -125,8 +129,10 @@ def test_when_the_broker_is_down_the_gateway_is_not_ready_and_refuses_work_with_
         wait_until(lambda: http_ok(f"{base}/healthz"), 60, "gateway up", [api])
         ready = httpx.get(f"{base}/readyz", timeout=10)
         assert ready.status_code == 503
-        assert ready.json()["checks"]["database"] == "ok"
-        assert ready.json()["checks"]["broker"].startswith("error")
+        assert ready.json()["checks"] == {
+            "database": "ok", "broker": "unavailable",
+            "queues": {"demise": "unknown", "survivability": "unknown", "orchestrator": "unknown"}}
+        assert "127.0.0.1" not in ready.text and "Error" not in ready.text  # no exception text
         started = time.monotonic()
         response = httpx.post(f"{base}/v1/sweeps", json=SWEEP, timeout=60)
         assert response.status_code == 503

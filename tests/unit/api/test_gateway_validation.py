@@ -104,7 +104,10 @@ def test_a_material_with_a_non_physical_value_is_refused(client):
     assert "emissivity" in fields_of(response)
 
 
-def test_healthz_answers_and_readyz_checks_database_and_broker(client):
+def test_healthz_answers_and_readyz_checks_database_broker_and_consumers(client):
     assert client.get("/healthz").json() == {"status": "ok"}
-    ready = client.get("/readyz").json()
-    assert ready["checks"] == {"database": "ok", "broker": "ok"}
+    ready = client.get("/readyz")  # the unit tests' gateway has no worker
+    assert ready.status_code == 503
+    assert ready.json() == {"status": "not ready", "checks": {
+        "database": "ok", "broker": "ok",
+        "queues": {q: "no consumer" for q in ("demise", "survivability", "orchestrator")}}}
