@@ -7,9 +7,7 @@ database trips to the thread pool; the others are plain functions of a request's
 
 from __future__ import annotations
 
-import asyncio
 import re
-import time
 from typing import Annotated, Any
 
 from celery import Celery
@@ -19,6 +17,7 @@ from pydantic import BaseModel
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
+from api.job_events import job_events
 from services.platform import jobs
 from services.platform.db import get_autocommit_engine, session_scope
 from services.platform.materials import materials
@@ -88,16 +87,16 @@ def _submit(settings: Settings, celery: Celery, kind: str, task: str, job_input:
     return job
 
 
-async def wait_for(settings: Settings, job_id: str, seconds: float) -> None:
-    """Poll the job's status until it is final or ``seconds`` have passed (gateway-side only)."""
-    deadline = time.monotonic() + seconds
-    pause = 0.02
-    while time.monotonic() < deadline:
+async def wait_for(settings: Settings, job_id: str, seconds: float) -> bool:
+    """Wait until the job is final or ``seconds`` have passed, woken by the database's
+    notification (api.job_events). False when the gateway holds its most waiters already: the
+    caller answers at once, without ``Preference-Applied``."""
+
+    async def is_final() -> bool:
         job = await run_in_threadpool(_read, settings, job_id, None)
-        if job is not None and job.status in FINAL_STATUSES:
-            return
-        await asyncio.sleep(min(pause, max(0.0, deadline - time.monotonic())))
-        pause = min(pause * 1.5, 0.25)
+        return job is None or job.status in FINAL_STATUSES
+
+    return await job_events(settings).wait(job_id, is_final, seconds) is not None
 
 
 async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], path: str,
@@ -105,8 +104,7 @@ async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], 
     """The job resource, after waiting up to ``wait_s`` for it to finish. ``job`` is the row
     just created, when there is no need to read it again."""
     headers = {"Location": path}
-    if wait_s > 0:
-        await wait_for(settings, job_id, wait_s)
+    if wait_s > 0 and await wait_for(settings, job_id, wait_s):
         headers["Preference-Applied"] = f"wait={wait_s:g}"
         job = None
 

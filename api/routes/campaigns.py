@@ -52,8 +52,7 @@ def _read(settings, job_id: str):
 async def _respond(settings, job_id: str, wait_s: float, created: bool) -> Response:
     path = f"{router.prefix}/{job_id}"
     headers = {}
-    if wait_s > 0:
-        await wait_for(settings, job_id, wait_s)
+    if wait_s > 0 and await wait_for(settings, job_id, wait_s):
         headers["Preference-Applied"] = f"wait={wait_s:g}"
     job = await run_in_threadpool(_read, settings, job_id)
     if job is None:

@@ -1,7 +1,5 @@
 from __future__ import annotations
 
-import asyncio
-import time
 from typing import Annotated, Any
 
 from celery import Celery
@@ -11,6 +9,7 @@ from pydantic import BaseModel
 from starlette.concurrency import run_in_threadpool
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
+from api.job_events import job_events
 from api.jobs_http import PreferHeader, check_against_materials, requested_wait
 from api.problems import PROBLEM_RESPONSES
 from services.optimisation import study_jobs
@@ -88,13 +87,18 @@ def _submit(settings: Settings, celery: Celery, body: StudyRequest, cells: list[
 
 
 async def _respond(settings: Settings, study_id: str, wait_s: float, created: bool) -> Response:
-    deadline = time.monotonic() + wait_s
     view = await run_in_threadpool(_view, settings, study_id)
-    while wait_s > 0 and view["status"] not in FINAL_STATUSES and time.monotonic() < deadline:
-        await asyncio.sleep(min(0.25, max(0.0, deadline - time.monotonic())))
-        view = await run_in_threadpool(_view, settings, study_id)
+    applied = wait_s > 0
+    if applied and view["status"] not in FINAL_STATUSES:
+        # each cell that finishes notifies its study's id too (api.job_events)
+        async def is_final() -> bool:
+            nonlocal view
+            view = await run_in_threadpool(_view, settings, study_id)
+            return view["status"] in FINAL_STATUSES
+
+        applied = await job_events(settings).wait(study_id, is_final, wait_s) is not None
     path = f"{router.prefix}/{study_id}"
-    headers = {"Location": path} | ({"Preference-Applied": f"wait={wait_s:g}"} if wait_s else {})
+    headers = {"Location": path} | ({"Preference-Applied": f"wait={wait_s:g}"} if applied else {})
     final = view["status"] in FINAL_STATUSES
     return Response(_resource(view).model_dump_json(), media_type="application/json",
                     status_code=202 if created and not final else 200, headers=headers)

@@ -55,6 +55,7 @@ class Job(Base):
             name="ck_jobs_status"),
         Index("ix_jobs_kind_status", "kind", "status"),
         Index("ix_jobs_created_at", "created_at"),
+        Index("ix_jobs_finished_at", "finished_at"),  # the retention purge
     )
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)

@@ -1,0 +1,160 @@
+"""``Prefer: wait`` on PostgreSQL: waiting requests are woken by the database's notification
+when their job finishes, and cost the database nothing while they wait; a cap on waiters.
+
+The gateway runs in this process (httpx's ASGI transport) on a PostgreSQL database of the
+test session, so that its engine's statements can be counted; jobs are created and finished
+with the job lifecycle's own functions, as a worker finishes them."""
+
+import asyncio
+import time
+
+import httpx
+import pytest
+from sqlalchemy import event, text
+
+from api.job_events import job_events
+from api.main import create_app
+from services.analyses.runner import KIND_MISSION_SWEEP
+from services.platform import jobs
+from services.platform.db import get_autocommit_engine, get_engine, session_scope
+from services.platform.migrate import upgrade
+from services.platform.settings import Settings
+
+WAITERS = 300
+
+
+@pytest.fixture
+def settings(postgres_url, tmp_path):
+    upgrade(postgres_url)
+    return Settings(database_url=postgres_url, broker_url="redis://127.0.0.1:1/0",
+                    data_dir=tmp_path, max_wait_s=60)
+
+
+def new_jobs(settings, n):
+    with get_autocommit_engine(settings).connect() as connection:
+        return [jobs.create_job(connection, KIND_MISSION_SWEEP, {"n": i}).id for i in range(n)]
+
+
+class Statements:
+    """Counts the SQL statements the gateway's engine sends."""
+
+    def __init__(self, settings):
+        self.engine, self.count = get_engine(settings), 0
+        event.listen(self.engine, "before_cursor_execute", self._seen)
+
+    def _seen(self, *_args):
+        self.count += 1
+
+    def close(self):
+        event.remove(self.engine, "before_cursor_execute", self._seen)
+
+
+async def until(predicate, timeout=30.0):
+    deadline = time.monotonic() + timeout
+    while not predicate():
+        assert time.monotonic() < deadline, "timed out"
+        await asyncio.sleep(0.01)
+
+
+def test_waiters_cost_the_database_nothing_until_their_job_finishes(settings):
+    ids = new_jobs(settings, WAITERS)
+
+    async def scenario():
+        app = create_app(settings)
+        events = job_events(settings)
+        statements = Statements(settings)
+        async with httpx.AsyncClient(transport=httpx.ASGITransport(app=app),
+                                     base_url="http://gateway", timeout=60) as client:
+            waiting = [asyncio.create_task(client.get(f"/v1/sweeps/{i}",
+                                                      headers={"Prefer": "wait=20"}))
+                       for i in ids]
+            await until(lambda: events.waiting == WAITERS)
+            settled = time.monotonic()
+            for _ in range(20):  # until every waiter has read its job once and sleeps
+                before = statements.count
+                await asyncio.sleep(0.5)
+                if statements.count == before:
+                    break
+            print(f"{WAITERS} waiters settled in {time.monotonic() - settled:.2f} s")
+            before = statements.count
+            await asyncio.sleep(2.0)
+            idle = statements.count - before
+            # polling (a read every 20-250 ms per waiter) would be thousands of statements
+            assert idle == 0, f"{idle} statements while {WAITERS} requests waited"
+
+            started = time.monotonic()
+            with session_scope(settings) as session:  # as a worker finishes a job
+                jobs.fail_job(session, ids[0], "Test", "finished by the test")
+            first = await waiting[0]
+            assert time.monotonic() - started < 2.0  # woken, not timed out after 20 s
+            assert first.status_code == 200 and first.json()["status"] == "failed"
+            assert first.headers["preference-applied"] == "wait=20"
+            assert not any(w.done() for w in waiting[1:])  # the others still wait
+
+            with get_autocommit_engine(settings).connect() as connection:  # a bulk cancel
+                connection.execute(text("UPDATE jobs SET status = 'cancelled' WHERE id = ANY(:ids)"),
+                                   {"ids": ids[1:]})
+            rest = await asyncio.wait_for(asyncio.gather(*waiting[1:]), 15)
+            assert {r.json()["status"] for r in rest} == {"cancelled"}
+            assert time.monotonic() - started < 15
+        statements.close()
+        assert events.waiting == 0
+        await events.close()
+
+    asyncio.run(scenario())
+
+
+def test_beyond_the_cap_a_request_is_answered_at_once_without_preference_applied(settings):
+    settings = settings.model_copy(update={"max_waiters": 5})
+    ids = new_jobs(settings, 6)
+
+    async def scenario():
+        app = create_app(settings)
+        events = job_events(settings)
+        async with httpx.AsyncClient(transport=httpx.ASGITransport(app=app),
+                                     base_url="http://gateway", timeout=60) as client:
+            held = [asyncio.create_task(client.get(f"/v1/sweeps/{i}",
+                                                   headers={"Prefer": "wait=30"}))
+                    for i in ids[:5]]
+            await until(lambda: events.waiting == 5)
+            started = time.monotonic()
+            answered = await client.get(f"/v1/sweeps/{ids[5]}", headers={"Prefer": "wait=30"})
+            assert time.monotonic() - started < 2.0
+            assert answered.status_code == 200 and answered.json()["status"] == "queued"
+            assert "preference-applied" not in answered.headers
+            with session_scope(settings) as session:
+                for i in ids[:5]:
+                    jobs.cancel_job(session, i)
+            for response in await asyncio.wait_for(asyncio.gather(*held), 15):
+                assert response.headers["preference-applied"] == "wait=30"
+        await events.close()
+
+    asyncio.run(scenario())
+
+
+def test_without_notifications_a_waiter_polls_and_still_sees_its_job_finish(tmp_path):
+    # SQLite (embedded mode): no LISTEN/NOTIFY, the polling fallback
+    settings = Settings(data_dir=tmp_path, database_url=None, broker_url="filesystem://")
+    upgrade(settings.sqlalchemy_url)
+    [job_id] = new_jobs(settings, 1)
+
+    async def scenario():
+        app = create_app(settings)
+        async with httpx.AsyncClient(transport=httpx.ASGITransport(app=app),
+                                     base_url="http://gateway", timeout=60) as client:
+            waiter = asyncio.create_task(client.get(f"/v1/sweeps/{job_id}",
+                                                    headers={"Prefer": "wait=20"}))
+            await asyncio.sleep(0.5)
+            assert not waiter.done()
+            started = time.monotonic()
+            await asyncio.to_thread(_cancel, settings, job_id)
+            response = await waiter
+            assert time.monotonic() - started < 2.0
+            assert response.json()["status"] == "cancelled"
+
+    asyncio.run(scenario())
+
+
+def _cancel(settings, job_id):
+    with session_scope(settings) as session:
+        jobs.cancel_job(session, job_id)
