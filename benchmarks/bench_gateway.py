@@ -5,14 +5,19 @@ from __future__ import annotations
 import asyncio
 import json
 import os
+import statistics
 import time
 
+import httpx
+
 from benchmarks.stack import backing_services, gateway
+from services.platform.settings import Settings
 
 SWEEP = {"spacecraft_mass_kg": [1000], "lifetime_years": [5], "altitude_km": [800]}
 BUDGET = {"spacecraft_mass_kg": 2000, "cross_section_m2": 7.3, "altitude_km": 800,
           "inclination_deg": 98, "lifetime_years": 10}
 REQUESTS, CONCURRENCY = 2000, 32
+WAITERS = 300
 
 
 async def _connection(host: str, port: int, request: bytes, expect: bytes, count: int) -> int:
@@ -51,12 +56,66 @@ async def _hammer(base: str, path: str, body: dict, expect: int) -> float:
     return (REQUESTS // CONCURRENCY) * CONCURRENCY / elapsed
 
 
+async def _post_latency_ms(host: str, port: int, count: int = 200) -> float:
+    """Median latency of ``count`` sequential POST /v1/sweeps on one keep-alive connection."""
+    payload = json.dumps(SWEEP).encode()
+    request = (f"POST /v1/sweeps HTTP/1.1\r\nHost: {host}\r\nContent-Type: application/json"
+               f"\r\nContent-Length: {len(payload)}\r\n\r\n").encode() + payload
+    reader, writer = await asyncio.open_connection(host, port)
+    times = []
+    for _ in range(count):
+        started = time.perf_counter()
+        writer.write(request)
+        head = await reader.readuntil(b"\r\n\r\n")
+        length = int(head.lower().split(b"content-length:")[1].split(b"\r\n")[0])
+        await reader.readexactly(length)
+        times.append(time.perf_counter() - started)
+    writer.close()
+    return statistics.median(times) * 1e3
+
+
+async def _latency_under_waiters(base: str, database_url: str, waiters: int
+                                 ) -> tuple[float, float, float]:
+    """An unrelated POST's median latency alone, then with ``waiters`` requests holding
+    ``Prefer: wait=60`` on jobs that do not finish (no worker runs); then the seconds until
+    every waiter has its answer once the jobs are finished all at once."""
+    from sqlalchemy import create_engine, text
+
+    host, port = base.removeprefix("http://").split(":")
+    alone = await _post_latency_ms(host, int(port))
+    async with httpx.AsyncClient(base_url=base, timeout=60) as client:
+        ids = [(await client.post("/v1/sweeps", json=SWEEP)).json()["id"] for _ in range(waiters)]
+    held = []
+    for job_id in ids:
+        reader, writer = await asyncio.open_connection(host, int(port))
+        writer.write(f"GET /v1/sweeps/{job_id} HTTP/1.1\r\nHost: {host}\r\n"
+                     f"Prefer: wait=60\r\n\r\n".encode())
+        held.append((reader, writer))
+    await asyncio.sleep(3)  # every waiter admitted and asleep
+    loaded = await _post_latency_ms(host, int(port))
+    engine = create_engine(database_url)
+    started = time.perf_counter()
+    with engine.begin() as connection:  # as the workers would finish them, all at once
+        connection.execute(text("UPDATE jobs SET status = 'cancelled' WHERE status = 'queued'"))
+    engine.dispose()
+    heads = await asyncio.gather(*(reader.readuntil(b"\r\n\r\n") for reader, _ in held))
+    woken = time.perf_counter() - started
+    if not all(head.startswith(b"HTTP/1.1 200") for head in heads):
+        raise RuntimeError("a waiter was not answered 200")
+    for _, writer in held:
+        writer.close()
+    return alone, loaded, woken
+
+
 def run() -> list[dict]:
     if hasattr(os, "sched_setaffinity") and os.cpu_count() > 1:
         os.sched_setaffinity(0, {1})  # the client on core 1, the gateway pinned to core 0
     with backing_services() as (env, backing), gateway(env) as base:
         enqueue = asyncio.run(_hammer(base, "/v1/sweeps", SWEEP, 202))
         inline = asyncio.run(_hammer(base, "/v1/mission-budgets", BUDGET, 200))
+        database_url = Settings(data_dir=env["DEMISURV_DATA_DIR"],
+                                database_url=env.get("DEMISURV_DATABASE_URL")).sqlalchemy_url
+        alone, loaded, woken = asyncio.run(_latency_under_waiters(base, database_url, WAITERS))
     notes = (f"{REQUESTS} requests, {CONCURRENCY} concurrent, one uvicorn process pinned to "
              f"one core, {backing}; the client runs on the other core")
     return [
@@ -64,4 +123,11 @@ def run() -> list[dict]:
          "unit": "req/s", "budget": 300, "better": "higher", "notes": notes},
         {"name": "gateway: POST /v1/mission-budgets (inline) throughput", "value": inline,
          "unit": "req/s", "better": "higher", "notes": notes},
+        {"name": "gateway: POST /v1/sweeps median latency, alone", "value": alone, "unit": "ms",
+         "better": "lower", "notes": f"one connection, sequential; {backing}"},
+        {"name": f"gateway: the same with {WAITERS} requests waiting (Prefer: wait=60)",
+         "value": loaded, "unit": "ms", "better": "lower",
+         "notes": "the waiters sleep until their job's NOTIFY (PostgreSQL) instead of polling"},
+        {"name": f"gateway: {WAITERS} waiters answered after their jobs finish at once",
+         "value": woken, "unit": "s", "better": "lower", "notes": backing},
     ]

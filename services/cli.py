@@ -336,6 +336,27 @@ def cmd_migrate(_args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_purge(args: argparse.Namespace) -> int:
+    from services.platform import retention
+    from services.platform.db import session_scope
+    from services.platform.settings import get_settings
+
+    settings = get_settings()
+    days = args.days if args.days is not None else settings.retention_days
+    if days is None or days <= 0:
+        print("demisurv purge: give --days N (or set DEMISURV_RETENTION_DAYS)", file=sys.stderr)
+        return 2
+    before = retention.cutoff(days)
+    if args.dry_run:
+        with session_scope(settings) as session:
+            found = retention.expired(session, before)
+    else:
+        found, _ = retention.purge(settings, before, settings.purge_batch)
+    emit({"finished_before": before.isoformat(), "jobs": found.jobs, "studies": found.studies,
+          "deleted": not args.dry_run})
+    return 0
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from services.embedded import run_embedded
     from services.platform.settings import get_settings
@@ -496,6 +517,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--api", default="http://127.0.0.1:8000", help="the service's base URL")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add("migrate", cmd_migrate, "migrate the database to the latest schema")
+    p = add("purge", cmd_purge, "delete the jobs (and studies) finished more than N days ago, "
+            "with their artifacts and records")
+    p.add_argument("--days", type=float, help="default DEMISURV_RETENTION_DAYS")
+    p.add_argument("--dry-run", action="store_true", help="count them, delete nothing")
     p = add("run", cmd_run, "embedded mode: SQLite, filesystem broker, gateway and one worker")
     p.add_argument("--host", default=None, help="default DEMISURV_API_HOST (127.0.0.1)")
     p.add_argument("--port", type=int, default=None)

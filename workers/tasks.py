@@ -7,7 +7,7 @@ from services.analyses.runner import (TRANSIENT_ERRORS, compute_casualty, comput
                                       compute_reentry, compute_survivability, guarded, run_job)
 from services.analyses import campaign_jobs
 from services.optimisation import evaluation, orchestrator, reconcile as reconciler
-from services.platform import queue
+from services.platform import queue, retention
 from workers.celery_app import app, settings
 
 RETRY = {"autoretry_for": TRANSIENT_ERRORS, "retry_backoff": True, "retry_backoff_max": 60,
@@ -71,3 +71,16 @@ def campaign_chunk(job_id: str, chunk: int) -> None:
 @app.task(name=queue.RECONCILE, ignore_result=True)
 def reconcile() -> dict:
     return reconciler.reconcile(settings, _send) | campaign_jobs.reconcile(settings, _send)
+
+
+@app.task(name=queue.PURGE, **RETRY)
+def purge() -> dict:
+    """A bounded share of the expired jobs (DEMISURV_RETENTION_DAYS); while more remain it
+    sends itself again, behind the steps already queued, rather than hold the worker."""
+    if settings.retention_days is None:
+        return {}
+    purged, more = retention.purge(settings, retention.cutoff(settings.retention_days),
+                                   settings.purge_batch, max_batches=1)
+    if more:
+        _send(queue.PURGE)
+    return {"jobs": purged.jobs, "studies": purged.studies}

@@ -25,6 +25,7 @@ EVALUATE_DEMISE = "demisurv.demise.evaluate_designs"
 EVALUATE_SURVIVABILITY = "demisurv.survivability.evaluate_designs"
 CAMPAIGN_STEP = "demisurv.orchestrator.campaign_step"
 CAMPAIGN_CHUNK = "demisurv.demise.campaign_chunk"
+PURGE = "demisurv.orchestrator.purge"
 
 #: Task name -> queue.
 TASKS = {
@@ -38,6 +39,7 @@ TASKS = {
     EVALUATE_SURVIVABILITY: "survivability",
     CAMPAIGN_STEP: "orchestrator",
     CAMPAIGN_CHUNK: "demise",
+    PURGE: "orchestrator",
 }
 #: An optimisation's evaluation task of each half (a design's halves run on their own queues).
 EVALUATE_TASKS = {"demise": EVALUATE_DEMISE, "survivability": EVALUATE_SURVIVABILITY}
@@ -99,12 +101,23 @@ def celery_config(settings: Settings) -> dict:
         "enable_utc": True,
         # The reconciler (services.optimisation.reconcile), run by the beat embedded in the
         # orchestrator worker (`demisurv worker --beat`).
-        "beat_schedule": {"reconcile": {
-            "task": RECONCILE, "schedule": settings.reconcile_interval_s,
-            "options": {"queue": "orchestrator", "routing_key": "orchestrator",
-                        "expires": settings.reconcile_interval_s}}},
+        "beat_schedule": beat_schedule(settings),
         "beat_schedule_filename": str(settings.data_dir / "celerybeat-schedule"),
     }
+
+
+def beat_schedule(settings: Settings) -> dict:
+    """The reconciler, and with a retention period the purge of expired jobs
+    (services.platform.retention)."""
+    def entry(task: str, every_s: float) -> dict:
+        return {"task": task, "schedule": every_s,
+                "options": {"queue": "orchestrator", "routing_key": "orchestrator",
+                            "expires": every_s}}
+
+    schedule = {"reconcile": entry(RECONCILE, settings.reconcile_interval_s)}
+    if settings.retention_days is not None:
+        schedule["purge"] = entry(PURGE, settings.purge_interval_s)
+    return schedule
 
 
 def make_celery(settings: Settings) -> Celery:
