@@ -71,3 +71,13 @@ def test_an_unknown_task_name_fails_before_the_broker_is_touched():
     assert queue_of("demisurv.demise.evaluate_designs") == "demise"
     with pytest.raises(UnknownTask, match="demisurv.demise.evaluate_design'"):
         send(NoBroker(), "demisurv.demise.evaluate_design", "a-job")
+
+
+def test_the_beat_purges_expired_jobs_only_with_a_retention_period():
+    from services.platform.queue import PURGE, RECONCILE
+
+    assert {e["task"] for e in config()["beat_schedule"].values()} == {RECONCILE}
+    conf = celery_config(Settings(retention_days=30, purge_interval_s=600))
+    purge = conf["beat_schedule"]["purge"]
+    assert purge["task"] == PURGE and purge["schedule"] == 600
+    assert purge["options"]["queue"] == TASKS[PURGE] == "orchestrator"
