@@ -154,3 +154,9 @@ def job_events(settings: Settings) -> JobEvents:
     if key not in per_loop:
         per_loop[key] = JobEvents(settings.sqlalchemy_url, settings.max_waiters)
     return per_loop[key]
+
+
+async def close_all() -> None:
+    """Close the listening connections of this event loop (the gateway's shutdown)."""
+    for events in _events.pop(asyncio.get_running_loop(), {}).values():
+        await events.close()

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from contextlib import asynccontextmanager
+
 from fastapi import FastAPI
 
-from api import docs, problems
+from api import docs, job_events, problems
 from api.routes import (budgets, campaigns, casualty, health, materials, optimisations,
                         reentry, studies, survivability, sweeps)
 from api.security_headers import SecurityHeaders
@@ -27,10 +29,16 @@ class Gateway(FastAPI):
                                hsts_max_age_s=settings.hsts_max_age_s)
 
 
+@asynccontextmanager
+async def lifespan(_app: FastAPI):
+    yield
+    await job_events.close_all()
+
+
 def create_app(settings: Settings | None = None) -> FastAPI:
     # FastAPI's own /docs and /redoc load their assets from a CDN: ours (api.docs) do not
     app = Gateway(title="demisurv", version="0.1.0", description=DESCRIPTION,
-                  docs_url=None, redoc_url=None)
+                  docs_url=None, redoc_url=None, lifespan=lifespan)
     app.state.settings = settings or get_settings()
     if app.state.settings.docs:
         docs.install(app)

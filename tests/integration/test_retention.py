@@ -17,8 +17,7 @@ from services.platform.migrate import upgrade
 from services.platform.orm import (CampaignChunk, CampaignWave, EvaluationTask, Job, JobArtifact,
                                    OptimisationGeneration, Study, utcnow)
 from services.platform.settings import Settings
-from tests.integration.conftest import (DEMISURV, POSTGRES_ADMIN_URL, Stack, free_port, spawn,
-                                        wait_until)
+from tests.integration.conftest import DEMISURV, POSTGRES_ADMIN_URL, Stack, free_port, wait_until
 from tests.integration.test_reliability import Redis
 
 RECORDS = (JobArtifact, OptimisationGeneration, EvaluationTask, CampaignWave, CampaignChunk)
