@@ -124,8 +124,10 @@ class JobEvents:
         backoff = 0.5
         while True:
             try:
-                async with await psycopg.AsyncConnection.connect(self.conninfo,
-                                                                 autocommit=True) as connection:
+                # TCP keepalives: a connection lost without a FIN is noticed in about a minute
+                async with await psycopg.AsyncConnection.connect(
+                        self.conninfo, autocommit=True, keepalives=1, keepalives_idle=30,
+                        keepalives_interval=10, keepalives_count=3) as connection:
                     await connection.execute(f"LISTEN {CHANNEL}")
                     self._listening.set()
                     backoff = 0.5

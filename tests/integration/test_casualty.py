@@ -93,6 +93,13 @@ def test_casualty_assessment_with_prefer_wait_and_its_report_in_a_browser(stack,
     assert out.returncode == 0 and shot.read_bytes()[:4] == b"\x89PNG"
     assert shot.stat().st_size > 50_000  # a rendered page, not a blank one
 
+    # served by the gateway, under its Content-Security-Policy: the browser refuses nothing
+    served = chromium(tmp_path / "profile", "--enable-logging=stderr", "--v=0", "--dump-dom",
+                      f"{stack.base_url}{location}/report.html")
+    assert served.returncode == 0, served.stderr
+    assert "Content Security Policy" not in served.stderr, served.stderr
+    assert "<svg" in served.stdout and 'class="fragments"' in served.stdout
+
 
 @pytest.mark.parametrize("patch, field", [({"orbit": {"inclination_deg": 200}}, "orbit.inclination_deg"),
                                           ({"reentry_year": 1800}, "reentry_year")])
