@@ -93,6 +93,9 @@ class Settings(BaseSettings):
                                     "(with retention_days set)")
     purge_batch: int = Field(100, gt=0, description="jobs deleted per transaction by a purge")
     worker_concurrency: int = Field(1, gt=0, description="processes per worker in embedded mode")
+    worker_warm_up: bool = Field(
+        True, description="a worker loads the compiled model kernels (about 0.4 s) before it "
+        "takes its first task, so that no job's first generation pays for it")
 
     @property
     def sqlalchemy_url(self) -> str:
