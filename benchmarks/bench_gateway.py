@@ -10,7 +10,7 @@ import time
 
 import httpx
 
-from benchmarks.stack import backing_services, gateway
+from benchmarks.stack import GATEWAY_PIDS, backing_services, cpu_seconds, gateway
 from services.platform.settings import Settings
 
 SWEEP = {"spacecraft_mass_kg": [1000], "lifetime_years": [5], "altitude_km": [800]}
@@ -75,7 +75,7 @@ async def _post_latency_ms(host: str, port: int, count: int = 200) -> float:
 
 
 async def _latency_under_waiters(base: str, database_url: str, waiters: int
-                                 ) -> tuple[float, float, float]:
+                                 ) -> tuple[float, float, float, float]:
     """An unrelated POST's median latency alone, then with ``waiters`` requests holding
     ``Prefer: wait=60`` on jobs that do not finish (no worker runs); then the seconds until
     every waiter has its answer once the jobs are finished all at once."""
@@ -92,6 +92,10 @@ async def _latency_under_waiters(base: str, database_url: str, waiters: int
                      f"Prefer: wait=60\r\n\r\n".encode())
         held.append((reader, writer))
     await asyncio.sleep(3)  # every waiter admitted and asleep
+    pid = GATEWAY_PIDS[base]
+    cpu, started = cpu_seconds(pid), time.perf_counter()
+    await asyncio.sleep(5)
+    idle_cpu = (cpu_seconds(pid) - cpu) / (time.perf_counter() - started)
     loaded = await _post_latency_ms(host, int(port))
     engine = create_engine(database_url)
     started = time.perf_counter()
@@ -104,7 +108,7 @@ async def _latency_under_waiters(base: str, database_url: str, waiters: int
         raise RuntimeError("a waiter was not answered 200")
     for _, writer in held:
         writer.close()
-    return alone, loaded, woken
+    return alone, loaded, woken, idle_cpu
 
 
 def run() -> list[dict]:
@@ -115,7 +119,7 @@ def run() -> list[dict]:
         inline = asyncio.run(_hammer(base, "/v1/mission-budgets", BUDGET, 200))
         database_url = Settings(data_dir=env["DEMISURV_DATA_DIR"],
                                 database_url=env.get("DEMISURV_DATABASE_URL")).sqlalchemy_url
-        alone, loaded, woken = asyncio.run(_latency_under_waiters(base, database_url, WAITERS))
+        alone, loaded, woken, idle_cpu = asyncio.run(_latency_under_waiters(base, database_url, WAITERS))
     notes = (f"{REQUESTS} requests, {CONCURRENCY} concurrent, one uvicorn process pinned to "
              f"one core, {backing}; the client runs on the other core")
     return [
@@ -128,6 +132,9 @@ def run() -> list[dict]:
         {"name": f"gateway: the same with {WAITERS} requests waiting (Prefer: wait=60)",
          "value": loaded, "unit": "ms", "better": "lower",
          "notes": "the waiters sleep until their job's NOTIFY (PostgreSQL) instead of polling"},
+        {"name": f"gateway: its CPU while {WAITERS} requests wait and nothing else runs",
+         "value": idle_cpu * 100, "unit": "% of a core", "better": "lower",
+         "notes": "a polling waiter reads its job every 20-250 ms; a notified one sleeps"},
         {"name": f"gateway: {WAITERS} waiters answered after their jobs finish at once",
          "value": woken, "unit": "s", "better": "lower", "notes": backing},
     ]

@@ -78,6 +78,16 @@ def backing_services():
         admin.dispose()
 
 
+#: base URL -> the gateway's process id (taskset execs it), to read its CPU time
+GATEWAY_PIDS: dict[str, int] = {}
+
+
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process (Linux /proc)."""
+    fields = open(f"/proc/{pid}/stat").read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 @contextlib.contextmanager
 def gateway(env: dict):
     subprocess.run([DEMISURV, "migrate"], env=env, check=True, capture_output=True)
@@ -88,6 +98,7 @@ def gateway(env: dict):
                                 "--log-level", "warning"], env=env, start_new_session=True,
                                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     base = f"http://127.0.0.1:{port}"
+    GATEWAY_PIDS[base] = process.pid
     try:
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline:
