@@ -1,6 +1,6 @@
 """``Prefer: wait`` without polling: the gateway learns that a job finished from the database.
 
-On PostgreSQL a trigger on ``jobs`` (migration 0008) sends ``NOTIFY demisurv_job_finished``
+On PostgreSQL a trigger on ``jobs`` (migration 0009) sends ``NOTIFY demisurv_job_finished``
 with the job's id, and the id of its study for a study's cell, when a job becomes final,
 whichever code path finishes it. Each gateway process holds one ``LISTEN`` connection and wakes
 the requests waiting on that id (asyncio futures), so a waiting request costs the database one

@@ -275,8 +275,7 @@ def _fitness(connection: Connection, p: JobProblem, job_id: str,
     for key in previous["candidate_keys"]:
         if key not in demise or key not in survivability:
             raise RuntimeError(f"design {key} has no complete evaluation")
-        lmf, violation, area = demise[key]
-        out.append(problem.scored_fitness(p.context, lmf, violation, survivability[key], area))
+        out.append(problem.fitness_of_scores(p.context, demise[key], survivability[key]))
     return out, found, {half: total / count for half, (total, count) in seconds.items() if count}
 
 
@@ -311,8 +310,9 @@ def _finish(session: Session, p: JobProblem, job_id: str, generation: int,
         "provenance": problem.provenance(p.context),
     }
     counts["hypervolume"] = result["hypervolume"]
-    artifacts = {"front.png": ("image/png", front_figure(front, "png", all_points=rows)),
-                 "front.svg": ("image/svg+xml", front_figure(front, "svg", all_points=rows))}
+    axis = {"all_points": rows, "demise": p.scenario.objectives.demise}
+    artifacts = {"front.png": ("image/png", front_figure(front, "png", **axis)),
+                 "front.svg": ("image/svg+xml", front_figure(front, "svg", **axis))}
     if p.kind == KIND_DESIGN_SWEEP:
         result["designs"] = rows
         artifacts["trends.png"] = ("image/png", trend_figure(rows, "png"))

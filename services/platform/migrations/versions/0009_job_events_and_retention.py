@@ -2,14 +2,14 @@
 the job's id, and its study's for a study's cell), which serve ``Prefer: wait`` from it
 (api.job_events); an index on ``jobs.finished_at`` for the retention purge.
 
-Revision ID: 0008
-Revises: 0007
+Revision ID: 0009
+Revises: 0008
 Create Date: 2026-12-15
 """
 from alembic import op
 
-revision = "0008"
-down_revision = "0007"
+revision = "0009"
+down_revision = "0008"
 branch_labels = None
 depends_on = None
 
