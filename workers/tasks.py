@@ -9,7 +9,7 @@ from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_RE
                                       compute_survivability, guarded, run_job)
 from services.analyses import campaign_jobs, reconcile as job_reconciler
 from services.optimisation import evaluation, orchestrator, reconcile as reconciler
-from services.platform import leases, queue
+from services.platform import leases, queue, retention
 from services.platform.db import session_scope
 from workers.celery_app import app, settings
 from workers.limits import time_limits
@@ -82,3 +82,16 @@ def reconcile() -> dict:
     return (reconciler.reconcile(settings, _send, survey)
             | campaign_jobs.reconcile(settings, _send, survey)
             | job_reconciler.reconcile(settings, _send, survey))
+
+
+@app.task(name=queue.PURGE, **STEP)
+def purge() -> dict:
+    """A bounded share of the expired jobs (DEMISURV_RETENTION_DAYS); while more remain it
+    sends itself again, behind the steps already queued, rather than hold the worker."""
+    if settings.retention_days is None:
+        return {}
+    purged, more = retention.purge(settings, retention.cutoff(settings.retention_days),
+                                   settings.purge_batch, max_batches=1)
+    if more:
+        _send(queue.PURGE)
+    return {"jobs": purged.jobs, "studies": purged.studies}

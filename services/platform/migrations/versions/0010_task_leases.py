@@ -2,15 +2,15 @@
 records the last (``started_at``); the reconciler's queries get indexes. The lease itself is a
 PostgreSQL advisory lock held by the worker's connection (services.platform.leases): no row.
 
-Revision ID: 0009
-Revises: 0008
+Revision ID: 0010
+Revises: 0009
 Create Date: 2026-12-15
 """
 import sqlalchemy as sa
 from alembic import op
 
-revision = "0009"
-down_revision = "0008"
+revision = "0010"
+down_revision = "0009"
 branch_labels = None
 depends_on = None
 
