@@ -411,13 +411,29 @@ def check_scenario(scenario: Scenario, materials: Mapping[str, Material],
                     loc = ("spacecraft",) + loc[1:]
                 errors.append((loc, msg))
         errors.extend(_fit_errors(scenario))
+    errors.extend(robust_without_uncertainty(scenario))
     if errors:
         raise InputError(errors)
+    if scenario.uncertainty is None:  # the sampler (scipy.stats) stays unloaded in the gateway
+        return
     from models.casualty.population import default_grid
     from services.optimisation.uncertainty import check_uncertainty  # it builds on this module
 
     check_uncertainty(scenario, materials, max_uncertainty_samples,
                       default_grid() if population is None else population)
+
+
+def robust_without_uncertainty(scenario: Scenario) -> list[tuple[tuple, str]]:
+    """A robust objective or constraint asked for without an uncertainty block to sample."""
+    if scenario.uncertainty is not None:
+        return []
+    errors = [(("objectives", "demise"), f"{scenario.objectives.demise!r} is a statistic "
+                                        "over sampled re-entries: give an uncertainty block")
+              ] if scenario.objectives.demise in ROBUST_OBJECTIVES else []
+    return errors + [(("constraints", name), "a statistic over sampled re-entries: give an "
+                                             "uncertainty block")
+                     for name in ROBUST_CONSTRAINTS
+                     if getattr(scenario.constraints, name) is not None]
 
 
 def _fit_errors(scenario: Scenario) -> list[tuple[tuple, str]]:

@@ -29,8 +29,7 @@ from services.analyses.campaign_schema import (CampaignConfig, Input, check_camp
 from services.analyses.campaign_schema import checked_inputs as campaign_inputs
 from services.analyses.casualty import check_casualty_inputs
 from services.optimisation.design_reentry import spacecraft_reentry_document
-from services.optimisation.scenario import (ROBUST_CONSTRAINTS, ROBUST_OBJECTIVES, Scenario,
-                                            UncertaintySpec)
+from services.optimisation.scenario import Scenario, UncertaintySpec, robust_without_uncertainty
 from services.platform.errors import InputError
 
 #: what an uncertain path of a tank scenario may start with (module docstring)
@@ -74,13 +73,7 @@ def check_uncertainty(scenario: Scenario, materials: Mapping[str, Material],
     ``constraints.<name>``."""
     spec = scenario.uncertainty
     if spec is None:
-        errors = [(("objectives", "demise"), f"{scenario.objectives.demise!r} is a statistic "
-                                            "over sampled re-entries: give an uncertainty block")
-                  ] if scenario.objectives.demise in ROBUST_OBJECTIVES else []
-        errors += [(("constraints", name), "a statistic over sampled re-entries: give an "
-                                           "uncertainty block")
-                   for name in ROBUST_CONSTRAINTS
-                   if getattr(scenario.constraints, name) is not None]
+        errors = robust_without_uncertainty(scenario)
         if errors:
             raise InputError(errors)
         return

@@ -76,6 +76,20 @@ def test_importing_the_gateway_loads_no_numerical_kernel():
     assert "api.routes.optimisations" in loaded  # the probe did load the routes
 
 
+def test_checking_a_scenario_without_uncertainty_loads_no_sampler():
+    # the gateway checks every optimisation POST: scipy.stats and the sampler cost a first
+    # request 0.6 s, and only a robust scenario needs them
+    probe = ("import json, sys; from models.materials import material_table; "
+             "from services.optimisation.scenario import Scenario, check_scenario; "
+             "check_scenario(Scenario.model_validate(json.load(open("
+             "'examples/optimisation/reference.json'))), material_table()); "
+             "print(json.dumps(sorted(sys.modules)))")
+    loaded = json.loads(subprocess.run([sys.executable, "-c", probe], cwd=ROOT,
+                                       capture_output=True, text=True, check=True).stdout)
+    assert "services.optimisation.uncertainty" not in loaded
+    assert "scipy.stats" not in loaded
+
+
 def test_every_package_data_pattern_ships_files():
     # A non-editable install (the Docker image) has only what pyproject.toml lists: a package
     # moved without its data (the migrations) installs a service that cannot migrate.
