@@ -13,6 +13,8 @@ x-demisurv: &demisurv
     DEMISURV_BROKER_URL: redis://redis:6379/0
     DEMISURV_VISIBILITY_TIMEOUT_S: "7200"
     DEMISURV_DATA_DIR: /tmp/demisurv
+    # every endpoint but /healthz and /readyz needs an API key (README: API keys)
+    DEMISURV_AUTH: "true"
   # Nothing in the image is written at run time: the caches built into the image are copied to
   # the tmpfs by the entrypoint, the beat's schedule goes to DEMISURV_DATA_DIR.
   read_only: true
@@ -56,9 +58,15 @@ services:
       retries: 10
     restart: unless-stopped
 
+  # Migrates, then stores the admin key DEMISURV_ADMIN_KEY if it is set (docker/up.sh makes one
+  # into .demisurv-admin-key); without it, create keys with
+  # `docker compose exec api demisurv keys create NAME --admin`.
   migrate:
     <<: *demisurv
-    command: ["demisurv", "migrate"]
+    environment:
+      <<: *demisurv-env
+      DEMISURV_ADMIN_KEY: ${DEMISURV_ADMIN_KEY:-}
+    command: ["sh", "-c", "demisurv migrate && if [ -n \"$$DEMISURV_ADMIN_KEY\" ]; then demisurv keys create admin --admin --from-env DEMISURV_ADMIN_KEY; fi"]
     restart: "no"
     depends_on:
       postgres:

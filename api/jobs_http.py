@@ -8,26 +8,39 @@ database trips to the thread pool; the others are plain functions of a request's
 from __future__ import annotations
 
 import asyncio
+import base64
 import re
 import time
+from datetime import datetime
 from typing import Annotated, Any
 
 from celery import Celery
-from fastapi import Header, HTTPException, Response
+from fastapi import Header, HTTPException, Query, Response
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
+from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
-from services.platform import jobs
-from services.platform.db import get_autocommit_engine, session_scope
+from services.platform import dispatch, jobs
+from services.platform.db import get_engine, session_scope
+from services.platform.errors import InputError
+from services.platform.idempotency import (IdempotencyKeyReused, created_by, remember,
+                                           request_hash)
+from services.platform.keys import Principal
 from services.platform.materials import materials
 from services.platform.orm import FINAL_STATUSES
+from services.platform.quotas import check_size
 from services.optimisation.results import front_csv
-from services.platform.queue import queue_of, send
+from services.platform.queue import FIRST_TASKS, queue_of, send
 from services.platform.settings import Settings
 
 PreferHeader = Annotated[str | None, Header(description="RFC 7240, e.g. wait=30")]
+IdempotencyHeader = Annotated[str | None, Header(
+    alias="Idempotency-Key", min_length=1, max_length=255, pattern=r"^[\x21-\x7e]+$",
+    description="sent again with the same request, answers the job the first one created "
+                "instead of a new one (per API key); with another request: 422")]
+_ID = re.compile(r"[0-9a-f-]{36}")
 _WAIT = re.compile(r"(?:^|[,;\s])wait\s*=\s*\"?(\d+(?:\.\d+)?)\"?", re.IGNORECASE)
 
 
@@ -64,28 +77,53 @@ def resource(job, path: str) -> JobResource:
                        links={"self": path} | ({"study": f"/v1/studies/{study}"} if study else {}))
 
 
-async def submit(settings: Settings, celery: Celery, kind: str, task: str,
-                 job_input: dict, *task_args) -> Any:
-    """Create the job, commit it, then enqueue; a broker failure marks the job failed (503).
+async def submit(settings: Settings, celery: Celery, principal: Principal, kind: str,
+                 job_input: dict, path: str, idempotency_key: str | None = None
+                 ) -> tuple[Any, bool]:
+    """Create the job of ``principal``'s key (its queue quota permitting), commit it, then
+    send its first task if the key is under its running share (else the dispatcher holds it);
+    a broker failure marks the job failed (503). With an ``Idempotency-Key`` the key's earlier
+    job for the same request is returned instead: (job, True).
 
     One trip to the thread pool for the whole of it: the event loop never blocks on I/O.
     """
-    return await run_in_threadpool(_submit, settings, celery, kind, task, job_input, task_args)
+    return await run_in_threadpool(_submit, settings, celery, principal.key_id, kind, job_input,
+                                   path, idempotency_key)
 
 
-def _submit(settings: Settings, celery: Celery, kind: str, task: str, job_input: dict,
-            task_args: tuple = ()) -> Any:
+def _submit(settings: Settings, celery: Celery, owner: str, kind: str, job_input: dict,
+            path: str, idempotency_key: str | None) -> tuple[Any, bool]:
+    task, args = FIRST_TASKS[kind]
     queue_of(task)  # an unknown task name is a bug (500), not the broker being away (503)
-    with get_autocommit_engine(settings).connect() as connection:
-        job = jobs.create_job(connection, kind, job_input)
+    digest = request_hash(path, job_input) if idempotency_key else None
+    with get_engine(settings).connect() as connection:
+        try:
+            if idempotency_key:
+                replayed = created_by(connection, owner, idempotency_key, digest)
+                if replayed is not None:
+                    connection.rollback()
+                    return _read(settings, replayed, None), True
+            dispatched = dispatch.admit(connection, owner, settings)
+            job = jobs.create_job(connection, kind, job_input, owner, dispatched)
+            if idempotency_key:
+                remember(connection, owner, idempotency_key, digest, job.id)
+            connection.commit()
+        except IntegrityError:  # another request with the key created its job first
+            connection.rollback()
+            return _read(settings, created_by(connection, owner, idempotency_key, digest),
+                         None), True
+        except IdempotencyKeyReused as exc:
+            raise HTTPException(422, str(exc)) from None
+    if not dispatched:
+        return job, False
     try:
-        send(celery, task, job.id, *task_args)
+        send(celery, task, job.id, *args)
     except Exception as exc:  # kombu raises several types for an unreachable broker
         with session_scope(settings) as session:
             jobs.fail_job(session, job.id, "BrokerUnavailable", f"could not enqueue: {exc}")
         raise HTTPException(503, f"the job queue is unavailable; job {job.id} was not started") \
             from exc
-    return job
+    return job, False
 
 
 async def wait_for(settings: Settings, job_id: str, seconds: float) -> None:
@@ -101,17 +139,19 @@ async def wait_for(settings: Settings, job_id: str, seconds: float) -> None:
 
 
 async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], path: str,
-                  wait_s: float, created: bool, job: Any = None) -> Response:
-    """The job resource, after waiting up to ``wait_s`` for it to finish. ``job`` is the row
-    just created, when there is no need to read it again."""
-    headers = {"Location": path}
+                  wait_s: float, created: bool, job: Any = None, scope: str | None = None,
+                  replayed: bool = False) -> Response:
+    """The job resource (404 unless ``scope`` may see it), after waiting up to ``wait_s`` for
+    it to finish. ``job`` is the row just created, when there is no need to read it again;
+    ``replayed``: it was created by an earlier request with the same Idempotency-Key."""
+    headers = {"Location": path} | ({"Idempotent-Replayed": "true"} if replayed else {})
     if wait_s > 0:
         await wait_for(settings, job_id, wait_s)
         headers["Preference-Applied"] = f"wait={wait_s:g}"
         job = None
 
     if job is None:
-        job = await run_in_threadpool(_read, settings, job_id, kind)
+        job = await run_in_threadpool(_read, settings, job_id, kind, scope)
     if job is None:
         raise HTTPException(404, f"no {_name(kind)} with id {job_id}")
     final = job.status in FINAL_STATUSES
@@ -127,35 +167,39 @@ def job_response(job, path: str, status_code: int = 200,
                     status_code=status_code, headers={"Location": path} | (headers or {}))
 
 
-async def check_against_materials(settings: Settings, check, body) -> None:
+async def check_against_materials(settings: Settings, check, body, principal: Principal
+                                  ) -> None:
     """Run a model's semantic checks (``check(body, materials)``, raising InputError -> 422)
-    with the material table of this deployment (built-in, file and database)."""
-    await run_in_threadpool(_check, settings, check, body)
+    with the material table of the key (built-in, operator file and the key's own)."""
+    await run_in_threadpool(_check, settings, check, body, principal.key_id)
 
 
 # Each runs in the thread pool with a session of its own (the event loop never blocks on I/O).
 
-def _read(settings: Settings, job_id: str, kind: str | tuple[str, ...] | None):
+def _read(settings: Settings, job_id: str, kind: str | tuple[str, ...] | None,
+          scope: str | None = None):
     with session_scope(settings) as session:
-        return jobs.get_job(session, job_id, kind)
+        return jobs.get_job(session, job_id, kind, scope)
 
 
-def _check(settings: Settings, check, body) -> None:
+def _check(settings: Settings, check, body, owner: str) -> None:
     with session_scope(settings) as session:
-        check(body, materials(session, settings))
+        check(body, materials(session, settings, owner))
 
 
-def existing_job(session: Session, job_id: str, kind: str | tuple[str, ...]):
-    """The job of that kind, or 404."""
-    job = jobs.get_job(session, job_id, kind)
+def existing_job(session: Session, job_id: str, kind: str | tuple[str, ...],
+                 scope: str | None = None):
+    """The job of that kind, or 404 (also when it is another key's: ``scope``)."""
+    job = jobs.get_job(session, job_id, kind, scope)
     if job is None:
         raise HTTPException(404, f"no {_name(kind)} with id {job_id}")
     return job
 
 
-def artifact(session: Session, job_id: str, kind: str | tuple[str, ...], name: str) -> Response:
+def artifact(session: Session, job_id: str, kind: str | tuple[str, ...], name: str,
+             scope: str | None = None) -> Response:
     """A file the job produced: 404 for an unknown job, 409 while it is not completed."""
-    job = existing_job(session, job_id, kind)
+    job = existing_job(session, job_id, kind, scope)
     found = jobs.get_artifact(session, job_id, name)
     if found is None:
         raise HTTPException(409, f"the {job.kind} is {job.status}; {name} exists once it has "
@@ -164,18 +208,20 @@ def artifact(session: Session, job_id: str, kind: str | tuple[str, ...], name: s
                     headers={"Cache-Control": "public, max-age=31536000, immutable"})
 
 
-def completed_result(session: Session, job_id: str, kind: str) -> Response:
+def completed_result(session: Session, job_id: str, kind: str, scope: str | None = None
+                     ) -> Response:
     """A completed job's result document: 404 for an unknown job, 409 while it is not done."""
-    job = existing_job(session, job_id, kind)
+    job = existing_job(session, job_id, kind, scope)
     if job.status != "completed":
         raise HTTPException(409, f"the {job.kind} is {job.status}; its result exists once it "
                                  "has completed")
     return JSONResponse(job.result)
 
 
-def front(session: Session, job_id: str, kind: str, accept: str | None) -> Response:
+def front(session: Session, job_id: str, kind: str, accept: str | None,
+          scope: str | None = None) -> Response:
     """A completed optimisation's or design-space sweep's front: JSON, or CSV when asked."""
-    job = existing_job(session, job_id, kind)
+    job = existing_job(session, job_id, kind, scope)
     if job.status != "completed":
         raise HTTPException(409, f"the {job.kind} is {job.status}; its front exists once it "
                                  "has completed")
@@ -187,3 +233,76 @@ def front(session: Session, job_id: str, kind: str, accept: str | None) -> Respo
 
 def _name(kind: str | tuple[str, ...]) -> str:
     return kind if isinstance(kind, str) else " or ".join(kind)
+
+
+# -- lists: GET /v1/<kind>, newest first, a page at a time ------------------------------------
+
+class JobListItem(BaseModel):
+    id: str
+    kind: str
+    status: str
+    created_at: str
+    started_at: str | None = None
+    finished_at: str | None = None
+    progress: dict | None = None
+    error: JobError | None = None
+    links: dict[str, str]
+
+
+class JobPage(BaseModel):
+    items: list[JobListItem]
+    #: pass as ``cursor`` for the next page; None on the last page
+    next_cursor: str | None = None
+    links: dict[str, str]
+
+
+LimitQuery = Annotated[int, Query(ge=1, le=200, description="jobs per page, newest first")]
+CursorQuery = Annotated[str | None, Query(max_length=200, description="the next_cursor of the "
+                                          "page before")]
+
+
+def encode_cursor(created_at, item_id: str) -> str:
+    return base64.urlsafe_b64encode(f"{created_at.isoformat()}|{item_id}".encode()).decode()
+
+
+def decode_cursor(cursor: str | None) -> tuple[datetime, str] | None:
+    """A page's cursor as (created_at, id); 422 naming ``cursor`` when it is not one."""
+    if cursor is None:
+        return None
+    try:
+        stamp, item_id = base64.urlsafe_b64decode(cursor.encode()).decode().split("|")
+        if not _ID.fullmatch(item_id):
+            raise ValueError(item_id)
+        return datetime.fromisoformat(stamp), item_id
+    except ValueError:
+        raise InputError("not a cursor of this list (use next_cursor as given)",
+                         loc=("query", "cursor")) from None
+
+
+def page_links(path: str, limit: int, next_cursor: str | None) -> dict[str, str]:
+    return {"self": path} | ({"next": f"{path}?limit={limit}&cursor={next_cursor}"}
+                             if next_cursor else {})
+
+
+def job_page(session: Session, kinds: tuple[str, ...], principal: Principal, path: str,
+             limit: int, cursor: str | None) -> JobPage:
+    """A page of the jobs of those kinds the key may see (an admin: everybody's)."""
+    rows = jobs.list_jobs(session, kinds, principal.scope, limit + 1, decode_cursor(cursor))
+    more = len(rows) > limit
+    rows = rows[:limit]
+    next_cursor = encode_cursor(rows[-1].created_at, rows[-1].id) if more else None
+    items = [JobListItem(**{k: v for k, v in jobs.job_summary(job).items()
+                            if k in JobListItem.model_fields},
+                         links={"self": f"{path}/{job.id}"}) for job in rows]
+    return JobPage(items=items, next_cursor=next_cursor,
+                   links=page_links(path, limit, next_cursor))
+
+
+def within_quota(settings: Settings, quota: str, requested: int, what: str) -> None:
+    """429 when ``requested`` exceeds the setting ``quota_<quota>`` (a size quota per job)."""
+    check_size(quota, requested, getattr(settings, f"quota_{quota}"), what, f"quota_{quota}",
+               settings.quota_retry_after_s)
+
+
+def evaluations(scenario) -> int:
+    return scenario.optimiser.population * scenario.optimiser.generations

@@ -9,6 +9,7 @@ from pydantic import BaseModel
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from services.platform.errors import InputError, format_error, format_loc, pydantic_errors
+from services.platform.quotas import QuotaExceeded
 
 PROBLEM = "application/problem+json"
 
@@ -24,13 +25,18 @@ class Problem(BaseModel):
     status: int
     detail: str | None = None
     errors: list[FieldError] | None = None
+    #: a 429: the quota, its limit and what the request asked for
+    quota: str | None = None
+    limit: int | None = None
+    requested: int | None = None
 
 
 def problem(status: int, title: str, detail: str | None = None, *, type_: str = "about:blank",
-            errors: list[tuple[tuple, str]] | None = None, headers: dict | None = None) -> JSONResponse:
+            errors: list[tuple[tuple, str]] | None = None, headers: dict | None = None,
+            **extra) -> JSONResponse:
     body = Problem(type=type_, title=title, status=status, detail=detail,
                    errors=[FieldError(field=format_loc(loc), message=msg) for loc, msg in errors]
-                   if errors else None)
+                   if errors else None, **extra)
     return JSONResponse(body.model_dump(exclude_none=True), status_code=status,
                         media_type=PROBLEM, headers=headers)
 
@@ -49,10 +55,17 @@ def install(app: FastAPI) -> None:
     async def _input_error(_request: Request, exc: InputError):
         return validation_problem(exc.errors)
 
+    @app.exception_handler(QuotaExceeded)
+    async def _quota(_request: Request, exc: QuotaExceeded):
+        return problem(429, "Quota exceeded", exc.detail, type_="/problems/quota",
+                       headers={"Retry-After": str(exc.retry_after_s)}, quota=exc.quota,
+                       limit=exc.limit, requested=exc.requested)
+
     @app.exception_handler(StarletteHTTPException)
     async def _http(_request: Request, exc: StarletteHTTPException):
-        title = {404: "Not found", 405: "Method not allowed", 409: "Conflict",
-                 413: "Too large", 503: "Service unavailable"}.get(exc.status_code, "Error")
+        title = {401: "Unauthorized", 404: "Not found", 405: "Method not allowed",
+                 409: "Conflict", 413: "Too large", 503: "Service unavailable"}.get(
+            exc.status_code, "Error")
         return problem(exc.status_code, title, str(exc.detail) if exc.detail else None,
                        headers=getattr(exc, "headers", None))
 
@@ -60,5 +73,10 @@ def install(app: FastAPI) -> None:
 #: For route declarations: the problem document that each error status returns.
 PROBLEM_RESPONSES = {
     422: {"model": Problem, "description": "Invalid input (field path and rule)",
+          "content": {PROBLEM: {}}},
+}
+#: ... of the routes that create jobs
+JOB_PROBLEM_RESPONSES = PROBLEM_RESPONSES | {
+    429: {"model": Problem, "description": "a quota of the key is exceeded (Retry-After)",
           "content": {PROBLEM: {}}},
 }

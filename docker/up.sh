@@ -12,6 +12,17 @@ fi
 read -r -a compose <<<"$COMPOSE"
 timeout_s="${UP_TIMEOUT_S:-300}"
 
+# The stack's admin API key: DEMISURV_ADMIN_KEY if set, else the one in .demisurv-admin-key,
+# else a new one written there (readable by this user only); the migrate service stores it.
+key_file=.demisurv-admin-key
+if [ -z "${DEMISURV_ADMIN_KEY:-}" ]; then
+  if [ ! -s "$key_file" ]; then
+    (umask 077; printf 'dsv_%s\n' "$(head -c 32 /dev/urandom | base64 | tr '+/' '-_' | tr -d '=\n')" >"$key_file")
+  fi
+  DEMISURV_ADMIN_KEY=$(cat "$key_file")
+fi
+export DEMISURV_ADMIN_KEY
+
 if [ "${compose[*]}" = "docker compose" ]; then
   exec docker compose up -d --wait
 fi

@@ -223,6 +223,15 @@ def cmd_optimise(args: argparse.Namespace) -> int:
     return _optimise_remote(args)
 
 
+def _client(api: str, timeout: float):
+    """An HTTP client of the service, sending the API key of DEMISURV_API_KEY if set."""
+    import httpx
+
+    key = os.environ.get("DEMISURV_API_KEY")
+    return httpx.Client(base_url=api, timeout=timeout,
+                        headers={"Authorization": f"Bearer {key}"} if key else None)
+
+
 def _submit(client, api: str, path: str, document) -> str:
     """POST a job to the service; its Location (a 422 becomes the gateway's messages, exit 2)."""
     response = client.post(path, json=document)
@@ -237,9 +246,7 @@ def _submit(client, api: str, path: str, document) -> str:
 def _optimise_remote(args: argparse.Namespace) -> int:
     import time
 
-    import httpx
-
-    with httpx.Client(base_url=args.api, timeout=60) as client:
+    with _client(args.api, 60) as client:
         location = _submit(client, args.api, "/v1/optimisations", read_json(args.file))
         while True:
             job = client.get(location, headers={"Prefer": "wait=2"}).json()
@@ -305,9 +312,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 def _campaign_remote(args: argparse.Namespace, document: dict) -> int:
     import time
 
-    import httpx
-
-    with httpx.Client(base_url=args.api, timeout=60) as client:
+    with _client(args.api, 60) as client:
         location = _submit(client, args.api, "/v1/reentry-campaigns", document)
         while True:
             job = client.get(location, headers={"Prefer": "wait=1"}).json()
@@ -326,6 +331,43 @@ def _campaign_remote(args: argparse.Namespace, document: dict) -> int:
     return 0
 
 
+def cmd_keys(args: argparse.Namespace) -> int:
+    """Operator: API keys in the service's database (DEMISURV_DATABASE_URL)."""
+    from services.platform import keys
+    from services.platform.db import session_scope
+    from services.platform.settings import get_settings
+
+    with session_scope(get_settings()) as session:
+        if args.action == "create" and args.from_env:
+            try:
+                created = keys.create_key(session, args.name, admin=args.admin,
+                                          token=os.environ.get(args.from_env, ""))
+            except ValueError as exc:
+                raise BadInput([f"{args.from_env}: {exc}"]) from None
+            print(f"key {args.name!r} {'stored' if created else 'is active already'} (from "
+                  f"{args.from_env})", file=sys.stderr)
+        elif args.action == "create":
+            try:
+                token = keys.create_key(session, args.name, admin=args.admin)
+            except ValueError as exc:  # a bad name, or the name taken
+                raise BadInput([f"NAME: {exc}"]) from None
+            print(token)  # alone on stdout: KEY=$(demisurv keys create NAME)
+            print(f"key {args.name!r}{' (admin)' if args.admin else ''} created; it is shown "
+                  "this once", file=sys.stderr)
+        elif args.action == "revoke":
+            if not keys.revoke_key(session, args.name):
+                print(f"no active key named {args.name!r}", file=sys.stderr)
+                return 1
+            print(f"key {args.name!r} revoked (gateways stop accepting it within "
+                  f"{get_settings().auth_cache_s:g} s)", file=sys.stderr)
+        else:
+            for key in keys.list_keys(session):
+                state = f"revoked {key.revoked_at:%Y-%m-%d %H:%M}" if key.revoked_at else "active"
+                print(f"{key.name}\t{key.prefix}...\t{'admin' if key.admin else 'user'}\t"
+                      f"created {key.created_at:%Y-%m-%d %H:%M}\t{state}")
+    return 0
+
+
 def cmd_migrate(_args: argparse.Namespace) -> int:
     from services.platform.migrate import upgrade
     from services.platform.settings import get_settings
@@ -336,16 +378,31 @@ def cmd_migrate(_args: argparse.Namespace) -> int:
     return 0
 
 
+def _open_only_on_loopback(host: str) -> None:
+    """With authentication off the service is open to whoever reaches it: loopback only."""
+    from services.platform.settings import get_settings, is_loopback
+
+    if not get_settings().auth and not is_loopback(host):
+        raise BadInput([f"--host {host}: authentication is off (DEMISURV_AUTH), so the service "
+                        "binds a loopback address only; turn it on (and create a key with "
+                        "`demisurv keys create NAME --admin`) to serve a network"])
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from services.embedded import run_embedded
     from services.platform.settings import get_settings
 
+    _open_only_on_loopback(args.host or get_settings().api_host)
     return run_embedded(get_settings(), host=args.host, port=args.port)
 
 
 def cmd_api(args: argparse.Namespace) -> int:
     import uvicorn
 
+    from services.platform.settings import get_settings
+
+    args.host = args.host or get_settings().api_host
+    _open_only_on_loopback(args.host)
     uvicorn.run("api.main:create_app", factory=True, host=args.host, port=args.port,
                 workers=args.workers, log_level=args.log_level, access_log=False)
     return 0
@@ -417,9 +474,7 @@ def _study_local(args: argparse.Namespace) -> int:
 def _study_remote(args: argparse.Namespace) -> int:
     import time
 
-    import httpx
-
-    with httpx.Client(base_url=args.api, timeout=120) as client:
+    with _client(args.api, 120) as client:
         location = _submit(client, args.api, "/v1/studies", read_json(args.file))
         while True:
             study = client.get(location, headers={"Prefer": "wait=2"}).json()
@@ -492,11 +547,22 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--api", default="http://127.0.0.1:8000", help="the service's base URL")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     add("migrate", cmd_migrate, "migrate the database to the latest schema")
+    p = add("keys", cmd_keys, "operator: API keys (create prints the new key alone on stdout)")
+    key_actions = p.add_subparsers(dest="action", required=True)
+    q = key_actions.add_parser("create", help="a new key; prints it (shown once)")
+    q.add_argument("name", help="1 to 64 of A-Z a-z 0-9 . _ -")
+    q.add_argument("--admin", action="store_true", help="sees and cancels every key's jobs")
+    q.add_argument("--from-env", metavar="VAR", help="store the key held in this environment "
+                   "variable instead of making one (prints nothing; exits 0 if it is active "
+                   "under NAME already): the compose stack's DEMISURV_ADMIN_KEY")
+    key_actions.add_parser("revoke", help="revoke the active key of that name").add_argument(
+        "name")
+    key_actions.add_parser("list", help="name, prefix, role, created, state")
     p = add("run", cmd_run, "embedded mode: SQLite, filesystem broker, gateway and one worker")
     p.add_argument("--host", default=None)
     p.add_argument("--port", type=int, default=None)
     p = add("api", cmd_api, "run the gateway (uvicorn)")
-    p.add_argument("--host", default="0.0.0.0")
+    p.add_argument("--host", default=None, help="default: DEMISURV_API_HOST (127.0.0.1)")
     p.add_argument("--port", type=int, default=8000)
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--log-level", default="info")

@@ -1,42 +1,63 @@
 from __future__ import annotations
 
+from typing import Literal
+from urllib.parse import quote
+
 from fastapi import APIRouter, HTTPException, Response
 
+from api.auth import PrincipalDep
 from api.deps import SessionDep, SettingsDep
 from api.problems import PROBLEM_RESPONSES
-from services.platform.materials import MaterialIn, add_material, materials
+from services.platform.materials import (MaterialIn, MaterialNameTaken, add_material,
+                                         file_materials, materials)
 
 router = APIRouter(prefix="/v1/materials", tags=["materials"])
 
 
 class MaterialOut(MaterialIn):
     builtin: bool = False
+    #: builtin (models/data), operator (the deployment's file): read-only, shared by every
+    #: key; user: added by this key, its own
+    origin: Literal["builtin", "operator", "user"] = "user"
 
 
-@router.get("", summary="The material database (built-in and user-added)")
-def list_materials(session: SessionDep, settings: SettingsDep) -> list[MaterialOut]:
+def _out(settings, table) -> list[MaterialOut]:
     from models.materials import builtin_materials
 
     builtin = {m.name for m in builtin_materials()}
-    return [MaterialOut(**m.to_dict(), builtin=m.name in builtin)
-            for m in materials(session, settings).values()]
+    operator = {m.name for m in file_materials(settings)}
+    return [MaterialOut(**m.to_dict(), builtin=m.name in builtin,
+                        origin="builtin" if m.name in builtin else
+                        "operator" if m.name in operator else "user")
+            for m in table.values()]
+
+
+@router.get("", summary="The materials this key can use: built-in, the operator's and its own")
+def list_materials(session: SessionDep, settings: SettingsDep,
+                   principal: PrincipalDep) -> list[MaterialOut]:
+    return _out(settings, materials(session, settings, principal.key_id))
 
 
 @router.get("/{name}", summary="One material", responses={404: {"description": "unknown"}})
-def get_material(name: str, session: SessionDep, settings: SettingsDep) -> MaterialOut:
-    table = materials(session, settings)
+def get_material(name: str, session: SessionDep, settings: SettingsDep,
+                 principal: PrincipalDep) -> MaterialOut:
+    table = materials(session, settings, principal.key_id)
     if name not in table:
         raise HTTPException(404, f"no material named {name!r}")
-    return MaterialOut(**table[name].to_dict())
+    return _out(settings, {name: table[name]})[0]
 
 
-@router.post("", status_code=201, summary="Add a material",
-             responses={**PROBLEM_RESPONSES, 409: {"description": "name taken"}})
+@router.post("", status_code=201,
+             summary="Add a material of this key (its jobs can use it; other keys do not see "
+                     "it)",
+             responses={**PROBLEM_RESPONSES,
+                        409: {"description": "the name is built-in, the operator's, or this "
+                                             "key's already"}})
 def post_material(body: MaterialIn, response: Response, session: SessionDep,
-                  settings: SettingsDep) -> MaterialOut:
+                  settings: SettingsDep, principal: PrincipalDep) -> MaterialOut:
     try:
-        material = add_material(session, settings, body)
-    except KeyError:
+        material = add_material(session, settings, principal.key_id, body)  # commits
+    except MaterialNameTaken:
         raise HTTPException(409, f"a material named {body.name!r} exists already") from None
-    response.headers["Location"] = f"/v1/materials/{material.name}"
-    return MaterialOut(**material.to_dict())
+    response.headers["Location"] = f"/v1/materials/{quote(material.name)}"
+    return _out(settings, {material.name: material})[0]

@@ -10,13 +10,21 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 from starlette.concurrency import run_in_threadpool
 
+from sqlalchemy.exc import IntegrityError
+
+from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import PreferHeader, check_against_materials, requested_wait
-from api.problems import PROBLEM_RESPONSES
+from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHeader,
+                           check_against_materials, decode_cursor, encode_cursor, evaluations,
+                           page_links, requested_wait, within_quota)
+from api.problems import JOB_PROBLEM_RESPONSES
 from services.optimisation import study_jobs
 from services.optimisation.study import Cell, StudyRequest, check_cells, expand
 from services.optimisation.study_summary import fronts_zip, summary_csv
+from services.platform import dispatch
 from services.platform.db import session_scope
+from services.platform.idempotency import (IdempotencyKeyReused, created_by, remember,
+                                           request_hash)
 from services.platform.orm import FINAL_STATUSES
 from services.platform.queue import OPTIMISATION_STEP, send
 from services.platform.settings import Settings
@@ -62,20 +70,54 @@ def _resource(view: dict) -> StudyResource:
     return StudyResource(**(view | {"cells": cells, "links": links}))
 
 
-def _view(settings: Settings, study_id: str) -> dict:
+class StudyListItem(BaseModel):
+    id: str
+    status: str
+    name: str | None = None
+    created_at: str
+    finished_at: str | None = None
+    progress: dict
+    links: dict[str, str]
+
+
+class StudyPage(BaseModel):
+    items: list[StudyListItem]
+    next_cursor: str | None = None
+    links: dict[str, str]
+
+
+def _view(settings: Settings, study_id: str, scope: str | None) -> dict:
     with session_scope(settings) as session:
-        study = study_jobs.get_study(session, study_id)
+        study = study_jobs.get_study(session, study_id, scope)
         if study is None:
             raise HTTPException(404, f"no study with id {study_id}")
         return study_jobs.study_view(session, study)
 
 
-def _submit(settings: Settings, celery: Celery, body: StudyRequest, cells: list[Cell]) -> str:
+def _submit(settings: Settings, celery: Celery, owner: str, body: StudyRequest,
+            cells: list[Cell], idempotency_key: str | None) -> tuple[str, bool]:
+    """Create the study and its cells (the key's queue quota counts every cell), send the
+    released cells; with an Idempotency-Key seen before, the study it created: (id, True)."""
+    request_input = body.model_dump(mode="json")
+    digest = request_hash(router.prefix, request_input) if idempotency_key else None
     with session_scope(settings) as session:
-        study_id, released = study_jobs.create_study(
-            session.connection(), body.model_dump(mode="json"), cells,
-            settings.study_running_cells)
-        session.commit()
+        connection = session.connection()
+        try:
+            if idempotency_key:
+                replayed = created_by(connection, owner, idempotency_key, digest)
+                if replayed is not None:
+                    return replayed, True
+            dispatch.admit(connection, owner, settings, adding=len(cells))
+            study_id, released = study_jobs.create_study(
+                connection, request_input, cells, settings.study_running_cells, owner)
+            if idempotency_key:
+                remember(connection, owner, idempotency_key, digest, study_id)
+            session.commit()
+        except IntegrityError:  # another request with the key created its study first
+            session.rollback()
+            return created_by(session.connection(), owner, idempotency_key, digest), True
+        except IdempotencyKeyReused as exc:
+            raise HTTPException(422, str(exc)) from None
         try:
             for job_id in released:
                 send(celery, OPTIMISATION_STEP, job_id, 0)
@@ -84,17 +126,19 @@ def _submit(settings: Settings, celery: Celery, body: StudyRequest, cells: list[
                                   f"could not enqueue: {exc}")
             raise HTTPException(503, f"the job queue is unavailable; study {study_id} was "
                                      "not started") from exc
-    return study_id
+    return study_id, False
 
 
-async def _respond(settings: Settings, study_id: str, wait_s: float, created: bool) -> Response:
+async def _respond(settings: Settings, study_id: str, wait_s: float, created: bool,
+                   scope: str | None, replayed: bool = False) -> Response:
     deadline = time.monotonic() + wait_s
-    view = await run_in_threadpool(_view, settings, study_id)
+    view = await run_in_threadpool(_view, settings, study_id, scope)
     while wait_s > 0 and view["status"] not in FINAL_STATUSES and time.monotonic() < deadline:
         await asyncio.sleep(min(0.25, max(0.0, deadline - time.monotonic())))
-        view = await run_in_threadpool(_view, settings, study_id)
+        view = await run_in_threadpool(_view, settings, study_id, scope)
     path = f"{router.prefix}/{study_id}"
-    headers = {"Location": path} | ({"Preference-Applied": f"wait={wait_s:g}"} if wait_s else {})
+    headers = ({"Location": path} | ({"Preference-Applied": f"wait={wait_s:g}"} if wait_s else {})
+               | ({"Idempotent-Replayed": "true"} if replayed else {}))
     final = view["status"] in FINAL_STATUSES
     return Response(_resource(view).model_dump_json(), media_type="application/json",
                     status_code=202 if created and not final else 200, headers=headers)
@@ -103,25 +147,51 @@ async def _respond(settings: Settings, study_id: str, wait_s: float, created: bo
 @router.post("", status_code=202, response_model=StudyResource,
              summary="Start a parametric study: one optimisation per cell of the axes' "
                      "cartesian product (or of an explicit list of cells)",
-             responses={**PROBLEM_RESPONSES, 200: {"description": "done within Prefer: wait"}})
+             responses={**JOB_PROBLEM_RESPONSES,
+                        200: {"description": "done within Prefer: wait"}})
 async def post_study(body: StudyRequest, settings: SettingsDep, celery: CeleryDep,
-                     prefer: PreferHeader = None) -> Response:
+                     principal: PrincipalDep, prefer: PreferHeader = None,
+                     idempotency_key: IdempotencyHeader = None) -> Response:
     cells = expand(body, settings.max_study_cells)
-    await check_against_materials(settings, check_cells, cells)
-    study_id = await run_in_threadpool(_submit, settings, celery, body, cells)
-    return await _respond(settings, study_id, requested_wait(prefer, settings), created=True)
+    for cell in cells:
+        within_quota(settings, "evaluations", evaluations(cell.scenario),
+                     f"cell {cell.index}'s population x generations")
+    await check_against_materials(settings, check_cells, cells, principal)
+    study_id, replayed = await run_in_threadpool(_submit, settings, celery, principal.key_id,
+                                                 body, cells, idempotency_key)
+    return await _respond(settings, study_id, requested_wait(prefer, settings), created=True,
+                          scope=principal.scope, replayed=replayed)
+
+
+@router.get("", response_model=StudyPage,
+            summary="The key's studies (an admin's: all), newest first, a page at a time")
+def list_studies(session: SessionDep, principal: PrincipalDep, limit: LimitQuery = 50,
+                 cursor: CursorQuery = None) -> StudyPage:
+    rows = study_jobs.list_studies(session, principal.scope, limit + 1, decode_cursor(cursor))
+    more = len(rows) > limit
+    rows = rows[:limit]
+    next_cursor = encode_cursor(rows[-1].created_at, rows[-1].id) if more else None
+    items = []
+    for study in rows:
+        view = study_jobs.study_view(session, study)
+        items.append(StudyListItem(**{k: view[k] for k in ("id", "status", "name", "created_at",
+                                                           "finished_at", "progress")},
+                                   links={"self": f"{router.prefix}/{study.id}"}))
+    return StudyPage(items=items, next_cursor=next_cursor,
+                     links=page_links(router.prefix, limit, next_cursor))
 
 
 @router.get("/{study_id}", response_model=StudyResource,
             summary="Status and progress over the cells, each cell's optimisation",
             responses={404: {"description": "unknown id"}})
-async def get_study(study_id: str, settings: SettingsDep,
+async def get_study(study_id: str, settings: SettingsDep, principal: PrincipalDep,
                     prefer: PreferHeader = None) -> Response:
-    return await _respond(settings, study_id, requested_wait(prefer, settings), created=False)
+    return await _respond(settings, study_id, requested_wait(prefer, settings), created=False,
+                          scope=principal.scope)
 
 
-def _finished_study(session, study_id: str):
-    study = study_jobs.get_study(session, study_id)
+def _finished_study(session, study_id: str, scope: str | None):
+    study = study_jobs.get_study(session, study_id, scope)
     if study is None:
         raise HTTPException(404, f"no study with id {study_id}")
     if not study_jobs.is_final(study, session):
@@ -135,9 +205,10 @@ def _finished_study(session, study_id: str):
                     "mass ratios, designs below 15 J, hypervolume (JSON, or CSV with Accept: "
                     "text/csv)",
             responses={**NOT_DONE, 200: {"content": {"application/json": {}, "text/csv": {}}}})
-def get_summary(study_id: str, session: SessionDep,
+def get_summary(study_id: str, session: SessionDep, principal: PrincipalDep,
                 accept: Annotated[str | None, Header()] = None) -> Response:
-    rows, _, axes = study_jobs.study_results(session, _finished_study(session, study_id))
+    rows, _, axes = study_jobs.study_results(session, _finished_study(session, study_id,
+                                                                      principal.scope))
     if accept and "text/csv" in accept:
         return Response(summary_csv(rows, axes), media_type="text/csv")
     return JSONResponse(rows)
@@ -148,22 +219,24 @@ def get_summary(study_id: str, session: SessionDep,
                     "(the demisability gap against tank count), composition (each front by "
                     "material, shape, tank count); .png or .svg",
             responses={**NOT_DONE, 200: {"content": {"image/png": {}, "image/svg+xml": {}}}})
-def get_plot(study_id: str, name: str, session: SessionDep) -> Response:
+def get_plot(study_id: str, name: str, session: SessionDep, principal: PrincipalDep) -> Response:
     from services.optimisation.study_plots import PLOTS, study_figure  # matplotlib: on demand
 
     stem, _, fmt = name.rpartition(".")
     if stem not in PLOTS or fmt not in PLOT_FORMATS:
         raise HTTPException(404, f"no study plot {name!r}; known: "
                                  + ", ".join(f"{p}.{f}" for p in PLOTS for f in PLOT_FORMATS))
-    rows, _, axes = study_jobs.study_results(session, _finished_study(session, study_id))
+    rows, _, axes = study_jobs.study_results(session, _finished_study(session, study_id,
+                                                                      principal.scope))
     return Response(study_figure(stem, rows, axes, fmt), media_type=PLOT_FORMATS[fmt])
 
 
 @router.get("/{study_id}/fronts.zip", response_class=Response,
             summary="Every cell's front (JSON and CSV) with the summary, as a ZIP",
             responses={**NOT_DONE, 200: {"content": {"application/zip": {}}}})
-def get_fronts(study_id: str, session: SessionDep) -> Response:
-    rows, fronts, axes = study_jobs.study_results(session, _finished_study(session, study_id))
+def get_fronts(study_id: str, session: SessionDep, principal: PrincipalDep) -> Response:
+    rows, fronts, axes = study_jobs.study_results(session, _finished_study(session, study_id,
+                                                                           principal.scope))
     return Response(fronts_zip(rows, fronts, axes), media_type="application/zip",
                     headers={"Content-Disposition": f'attachment; filename="study-{study_id}.zip"'})
 
@@ -173,8 +246,8 @@ def get_fronts(study_id: str, session: SessionDep) -> Response:
                        "next generation boundary",
                responses={404: {"description": "unknown id"},
                           409: {"description": "every cell finished already"}})
-def delete_study(study_id: str, session: SessionDep) -> Response:
-    study = study_jobs.get_study(session, study_id)
+def delete_study(study_id: str, session: SessionDep, principal: PrincipalDep) -> Response:
+    study = study_jobs.get_study(session, study_id, principal.scope)
     if study is None:
         raise HTTPException(404, f"no study with id {study_id}")
     if not study_jobs.cancel_study(session, study_id):  # commits

@@ -5,16 +5,17 @@ from typing import Annotated, Literal, Union
 from fastapi import APIRouter, Header, HTTPException, Response
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
+from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials, front,
-                           requested_wait, respond, submit)
-from api.problems import PROBLEM_RESPONSES
+from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource, LimitQuery,
+                           PreferHeader, artifact, check_against_materials, front, job_page,
+                           requested_wait, respond, submit, within_quota)
+from api.problems import JOB_PROBLEM_RESPONSES
 from services.analyses.mission import MissionSweepRequest
 from services.analyses.runner import KIND_MISSION_SWEEP
 from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
 from services.optimisation.scenario import Scenario, check_scenario
 from services.platform.errors import register_union_tags
-from services.platform.queue import MISSION_SWEEP, OPTIMISATION_STEP
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
 register_union_tags("sweep:mission_sizing", "sweep:design_space")
@@ -49,38 +50,54 @@ SweepRequest = Annotated[
 
 @router.post("", status_code=202, response_model=JobResource,
              summary="Start a sweep: mission sizing (default) or the design space of a scenario",
-             responses={**PROBLEM_RESPONSES, 200: {"description": "done within Prefer: wait"},
+             responses={**JOB_PROBLEM_RESPONSES,
+                        200: {"description": "done within Prefer: wait"},
                         413: {"description": "more points than the configured limit"}})
 async def post_sweep(body: SweepRequest, settings: SettingsDep, celery: CeleryDep,
-                     prefer: PreferHeader = None) -> Response:
+                     principal: PrincipalDep, prefer: PreferHeader = None,
+                     idempotency_key: IdempotencyHeader = None) -> Response:
     if body.size > settings.max_sweep_points:
         raise HTTPException(413, f"the sweep has {body.size} points; the limit is "
                                  f"{settings.max_sweep_points} (setting DEMISURV_MAX_SWEEP_POINTS)")
     if isinstance(body, DesignSpaceSweepRequest):
-        await check_against_materials(settings, check_scenario, body.scenario)
-        job = await submit(settings, celery, KIND_DESIGN_SWEEP, OPTIMISATION_STEP,
-                           job_input(body.scenario.model_dump(mode="json"),
-                                     body.thickness_points), 0)
+        within_quota(settings, "evaluations", body.size, "the design-space sweep's points")
+        await check_against_materials(settings, check_scenario, body.scenario, principal)
+        job, replayed = await submit(settings, celery, principal, KIND_DESIGN_SWEEP,
+                                     job_input(body.scenario.model_dump(mode="json"),
+                                               body.thickness_points), router.prefix,
+                                     idempotency_key)
     else:
-        job = await submit(settings, celery, KIND_MISSION_SWEEP, MISSION_SWEEP,
-                           body.model_dump(mode="json"))
+        job, replayed = await submit(settings, celery, principal, KIND_MISSION_SWEEP,
+                                     body.model_dump(mode="json"), router.prefix,
+                                     idempotency_key)
     return await respond(settings, job.id, job.kind, f"/v1/sweeps/{job.id}",
-                         requested_wait(prefer, settings), created=True, job=job)
+                         requested_wait(prefer, settings), created=True, job=job,
+                         replayed=replayed)
+
+
+@router.get("", response_model=JobPage,
+            summary="The key's sweeps, both kinds (an admin's: all), newest first, a page at a "
+                    "time")
+def list_sweeps(session: SessionDep, principal: PrincipalDep, limit: LimitQuery = 50,
+                cursor: CursorQuery = None) -> JobPage:
+    return job_page(session, KINDS, principal, router.prefix, limit, cursor)
 
 
 @router.get("/{job_id}", response_model=JobResource,
             summary="A sweep's status and, when done, its result",
             responses={404: {"description": "unknown id"}})
-async def get_sweep(job_id: str, settings: SettingsDep, prefer: PreferHeader = None) -> Response:
+async def get_sweep(job_id: str, settings: SettingsDep, principal: PrincipalDep,
+                    prefer: PreferHeader = None) -> Response:
     return await respond(settings, job_id, KINDS, f"/v1/sweeps/{job_id}",
-                         requested_wait(prefer, settings), created=False)
+                         requested_wait(prefer, settings), created=False,
+                         scope=principal.scope)
 
 
 @router.get("/{job_id}/front", summary="Design-space sweep: the reference front (JSON or CSV)",
             responses={404: {"description": "unknown id"}, 409: {"description": "not done"}})
-def get_sweep_front(job_id: str, session: SessionDep,
+def get_sweep_front(job_id: str, session: SessionDep, principal: PrincipalDep,
                     accept: Annotated[str | None, Header()] = None) -> Response:
-    return front(session, job_id, KIND_DESIGN_SWEEP, accept)
+    return front(session, job_id, KIND_DESIGN_SWEEP, accept, principal.scope)
 
 
 @router.get("/{job_id}/{plot}.png", response_class=Response,
@@ -89,5 +106,5 @@ def get_sweep_front(job_id: str, session: SessionDep,
             responses={200: {"content": {"image/png": {}}}, 404: {"description": "unknown"},
                        409: {"description": "not done"}})
 def get_sweep_plot(job_id: str, plot: Literal["front", "trends"],
-                   session: SessionDep) -> Response:
-    return artifact(session, job_id, KIND_DESIGN_SWEEP, f"{plot}.png")
+                   session: SessionDep, principal: PrincipalDep) -> Response:
+    return artifact(session, job_id, KIND_DESIGN_SWEEP, f"{plot}.png", principal.scope)

@@ -74,7 +74,7 @@ def campaign_of(session: Session, settings: Settings, job_id: str) -> C.Campaign
     def build() -> C.Campaign:
         job = session.get(Job, job_id)
         config = CampaignConfig.model_validate(job.input)
-        return C.prepare(config, material_database(session, settings),
+        return C.prepare(config, material_database(session, settings, job.owner),
                          deployment_population(settings), settings.max_campaign_samples)
 
     return _campaigns.get_or_build(job_id, build)

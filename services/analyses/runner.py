@@ -51,7 +51,7 @@ def run_job(settings: Settings, job_id: str, compute: Compute) -> None:
             log.info("job %s is not runnable; skipping", job_id)
             return
         try:
-            table = material_database(session, settings)
+            table = material_database(session, settings, job.owner)
             outcome = compute(job.input, table, lambda p: jobs.set_progress(session, job_id, p),
                               settings)
         except TRANSIENT_ERRORS:

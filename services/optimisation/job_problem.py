@@ -27,7 +27,7 @@ class JobProblem:
         document = job.input
         self.sweep_points = document.get("thickness_points") if job.kind == KIND_DESIGN_SWEEP else None
         self.scenario = Scenario.model_validate(document["scenario"])
-        self.materials = material_database(session, settings)
+        self.materials = material_database(session, settings, job.owner)
         self.population = deployment_population(settings)
         self.key = scenario_key(self.scenario, self.materials, population_identity(self.population))
         self.bounds = optimiser.Bounds(*variable_bounds(self.scenario))

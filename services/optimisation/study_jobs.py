@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sqlalchemy import Connection, func, insert, select, update
+from sqlalchemy import Connection, and_, func, insert, or_, select, update
 from sqlalchemy.orm import Session
 
 from services.optimisation.job_input import KIND_OPTIMISATION, job_input
@@ -33,20 +33,21 @@ UNFINISHED = ("queued", "running")
 
 
 def create_study(connection: Connection, request_input: dict, cells: list[Cell],
-                 running_cells: int) -> tuple[str, list[str]]:
-    """Insert the study and one queued optimisation job per cell, and release the first
-    ``running_cells``; returns the study's id and the released jobs' ids (send their first
-    step once committed). The caller commits."""
+                 running_cells: int, owner: str = "") -> tuple[str, list[str]]:
+    """Insert the study of ``owner`` (an API key's id) and one queued optimisation job per
+    cell, and release the first ``running_cells``; returns the study's id and the released
+    jobs' ids (send their first step once committed). The caller commits."""
     now = utcnow()
     study_id = new_id()
     connection.execute(insert(_studies), {
-        "id": study_id, "input": request_input, "cells": [c.values for c in cells],
+        "id": study_id, "owner": owner, "input": request_input,
+        "cells": [c.values for c in cells],
         "cell_count": len(cells), "running_cells": running_cells, "released": 0,
         "cancel_requested": False, "created_at": now, "updated_at": now})
     connection.execute(insert(_jobs), [{
         "id": new_id(), "kind": KIND_OPTIMISATION, "status": "queued",
         "input": job_input(c.scenario.model_dump(mode="json")), "attempts": 0,
-        "cancel_requested": False, "created_at": now, "updated_at": now,
+        "cancel_requested": False, "created_at": now, "updated_at": now, "owner": owner,
         "study_id": study_id, "study_cell": c.index} for c in cells])
     return study_id, release(connection, study_id)
 
@@ -75,7 +76,7 @@ def release(connection: Connection, study_id: str) -> list[str]:
     window = (_jobs.c.study_id == study_id, _jobs.c.study_cell >= study.released,
               _jobs.c.study_cell < study.released + count)
     # the reconciler counts a lost first step from the release, not from the study's creation
-    connection.execute(update(_jobs).where(*window).values(updated_at=now))
+    connection.execute(update(_jobs).where(*window).values(updated_at=now, dispatched_at=now))
     return list(connection.scalars(select(_jobs.c.id).where(*window)
                                    .order_by(_jobs.c.study_cell)))
 
@@ -120,8 +121,25 @@ def fail_cells(session: Session, study_id: str, error_type: str, message: str) -
     session.commit()
 
 
-def get_study(session: Session, study_id: str) -> Study | None:
-    return session.get(Study, study_id)
+def get_study(session: Session, study_id: str, scope: str | None = None) -> Study | None:
+    """The study, if ``scope`` (an owner; None: any) may see it."""
+    study = session.get(Study, study_id)
+    return None if study is None or (scope is not None and study.owner != scope) else study
+
+
+def list_studies(session: Session, scope: str | None, limit: int,
+                 after: tuple[Any, str] | None = None) -> list[Study]:
+    """A page of the studies ``scope`` may see, newest first (as services.platform.jobs
+    .list_jobs)."""
+    query = select(Study)
+    if scope is not None:
+        query = query.where(Study.owner == scope)
+    if after is not None:
+        created_at, study_id = after
+        query = query.where(or_(Study.created_at < created_at,
+                                and_(Study.created_at == created_at, Study.id < study_id)))
+    return list(session.scalars(query.order_by(Study.created_at.desc(), Study.id.desc())
+                                .limit(limit)))
 
 
 def cell_jobs(session: Session, study_id: str, with_results: bool = False) -> list[Any]:

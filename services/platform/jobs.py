@@ -9,7 +9,7 @@ from __future__ import annotations
 from datetime import datetime
 from typing import Any
 
-from sqlalchemy import Boolean, Connection, DateTime, bindparam, text, update
+from sqlalchemy import Boolean, Connection, DateTime, and_, bindparam, or_, select, text, update
 from sqlalchemy.orm import Session
 
 from services.platform.orm import FINAL_STATUSES, Job, JobArtifact, JSONType, new_id, utcnow
@@ -19,28 +19,52 @@ from services.platform.orm import FINAL_STATUSES, Job, JobArtifact, JSONType, ne
 # autocommit by the gateway so that it costs one round trip.
 _INSERT_JOB = text(
     "INSERT INTO jobs (id, kind, status, input, attempts, cancel_requested, created_at, "
-    "updated_at) VALUES (:id, :kind, 'queued', :input, 0, :cancel, :now, :now)"
+    "updated_at, owner, dispatched_at) VALUES (:id, :kind, 'queued', :input, 0, :cancel, :now, "
+    ":now, :owner, :dispatched_at)"
 ).bindparams(bindparam("input", type_=JSONType), bindparam("now", type_=DateTime(timezone=True)),
+             bindparam("dispatched_at", type_=DateTime(timezone=True)),
              bindparam("cancel", type_=Boolean()))
 
 
-def create_job(connection: Session | Connection, kind: str, job_input: dict) -> Job:
-    """Insert a queued job and return it (detached)."""
+def create_job(connection: Session | Connection, kind: str, job_input: dict, owner: str = "",
+               dispatched: bool = True) -> Job:
+    """Insert a queued job of ``owner`` (an API key's id) and return it (detached);
+    ``dispatched=False`` holds it for the fair-share dispatcher (services.platform.dispatch)."""
     now = utcnow()
     job_id = new_id()
+    dispatched_at = now if dispatched else None
     connection.execute(_INSERT_JOB, {"id": job_id, "kind": kind, "input": job_input, "now": now,
-                                     "cancel": False})
+                                     "cancel": False, "owner": owner,
+                                     "dispatched_at": dispatched_at})
     return Job(id=job_id, kind=kind, status="queued", input=job_input, attempts=0,
-               cancel_requested=False, created_at=now, updated_at=now)
+               cancel_requested=False, created_at=now, updated_at=now, owner=owner,
+               dispatched_at=dispatched_at)
 
 
-def get_job(session: Session, job_id: str, kind: str | tuple[str, ...] | None = None
-            ) -> Job | None:
+def get_job(session: Session, job_id: str, kind: str | tuple[str, ...] | None = None,
+            scope: str | None = None) -> Job | None:
+    """The job of that kind, if ``scope`` (an owner; None: any) may see it."""
     job = session.get(Job, job_id)
     kinds = (kind,) if isinstance(kind, str) else kind
-    if job is None or (kinds is not None and job.kind not in kinds):
+    if job is None or (kinds is not None and job.kind not in kinds) or \
+            (scope is not None and job.owner != scope):
         return None
     return job
+
+
+def list_jobs(session: Session, kinds: tuple[str, ...], scope: str | None, limit: int,
+              after: tuple[datetime, str] | None = None) -> list[Job]:
+    """A page of jobs of those kinds that ``scope`` may see, newest first: ``limit`` of them
+    after the (created_at, id) of the last one of the page before."""
+    query = select(Job).where(Job.kind.in_(kinds))
+    if scope is not None:
+        query = query.where(Job.owner == scope)
+    if after is not None:
+        created_at, job_id = after
+        query = query.where(or_(Job.created_at < created_at,
+                                and_(Job.created_at == created_at, Job.id < job_id)))
+    return list(session.scalars(query.order_by(Job.created_at.desc(), Job.id.desc())
+                                .limit(limit)))
 
 
 def start_job(session: Session, job_id: str) -> Job | None:
@@ -61,7 +85,17 @@ def start_job(session: Session, job_id: str) -> Job | None:
 
 
 def request_cancel(session: Session, job_id: str) -> bool:
-    """Ask a job to stop at its next boundary; False if it is final already."""
+    """Ask a job to stop at its next boundary (one the dispatcher holds stops at once); False
+    if it is final already."""
+    now = utcnow()
+    held = session.execute(
+        update(Job).where(Job.id == job_id, Job.status == "queued", Job.dispatched_at.is_(None),
+                          Job.study_id.is_(None))
+        .values(status="cancelled", cancel_requested=True, finished_at=now, updated_at=now)
+        .returning(Job.id)).first()
+    if held is not None:
+        session.commit()
+        return True
     done = session.execute(
         update(Job).where(Job.id == job_id, Job.status.not_in(FINAL_STATUSES))
         .values(cancel_requested=True, updated_at=utcnow()).returning(Job.id)).first()

@@ -1,4 +1,12 @@
-"""The material database the service uses: built-in file, optional user file, and the database."""
+"""The material database the service uses: the built-in file, the operator's file
+(DEMISURV_MATERIALS_FILE) and, per API key, the materials that key added (the database).
+
+Built-in and operator materials are read-only and shared; a key's materials are its own: two
+keys may each have a material of one name, and a key's table is the shared materials plus its
+own. A key may not add a name the shared table has (409). Should the operator later list a
+name in the file that a key has already added, the operator's material wins: the key's row
+stays stored but is left out of its table (and of its listing) until the operator's is gone.
+"""
 
 from __future__ import annotations
 
@@ -6,6 +14,7 @@ from typing import Annotated
 
 from pydantic import BaseModel, ConfigDict, Field
 from sqlalchemy import select
+from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from models.materials import Material, load_material_file, material_table
@@ -13,6 +22,13 @@ from services.platform.orm import UserMaterial
 from services.platform.settings import Settings
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+#: a material's name is a path segment (/v1/materials/{name}): no "/", nothing a URL escapes
+#: but the space
+NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9 ._+()-]{0,63}$"
+
+
+class MaterialNameTaken(KeyError):
+    pass
 
 
 class MaterialIn(BaseModel):
@@ -20,7 +36,9 @@ class MaterialIn(BaseModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    name: Annotated[str, Field(min_length=1, max_length=80, pattern=r"^[A-Za-z0-9][A-Za-z0-9 ._+\-/()]*$")]
+    name: Annotated[str, Field(min_length=1, max_length=64, pattern=NAME_PATTERN,
+                               description="letters, digits, space and . _ + ( ) -, starting "
+                                           "with a letter or digit; at most 64 characters")]
     density_kg_m3: Positive
     melting_temperature_k: Positive
     specific_heat_j_kg_k: Positive
@@ -38,21 +56,41 @@ class MaterialIn(BaseModel):
 
 
 def file_materials(settings: Settings) -> list[Material]:
-    """The materials of the optional user file (DEMISURV_MATERIALS_FILE)."""
+    """The materials of the operator's file (DEMISURV_MATERIALS_FILE)."""
     return load_material_file(settings.materials_file) if settings.materials_file else []
 
 
-def materials(session: Session, settings: Settings) -> dict[str, Material]:
-    extra = file_materials(settings)
-    extra += [Material(**row.properties) for row in session.scalars(
-        select(UserMaterial).order_by(UserMaterial.name))]
-    return material_table(extra)
+def shared_materials(settings: Settings) -> dict[str, Material]:
+    """Built-in and operator materials: read-only, the same for every key."""
+    return material_table(file_materials(settings))
 
 
-def add_material(session: Session, settings: Settings, material: MaterialIn) -> Material:
-    """Store a user material; raises KeyError if the name is taken."""
-    if material.name in materials(session, settings):
-        raise KeyError(material.name)
-    session.add(UserMaterial(name=material.name, properties=material.model_dump()))
-    session.flush()
+def own_materials(session: Session, owner: str) -> list[Material]:
+    """The materials the key ``owner`` added, by name."""
+    return [Material(**row.properties) for row in session.scalars(
+        select(UserMaterial).where(UserMaterial.owner == owner).order_by(UserMaterial.name))]
+
+
+def materials(session: Session, settings: Settings, owner: str = "") -> dict[str, Material]:
+    """The table a key's requests and jobs use: the shared materials, then its own (a name
+    the shared table has is the shared material's)."""
+    table = shared_materials(settings)
+    for material in own_materials(session, owner):
+        table.setdefault(material.name, material)
+    return table
+
+
+def add_material(session: Session, settings: Settings, owner: str,
+                 material: MaterialIn) -> Material:
+    """Store a material of the key ``owner`` and commit (a reader right after sees it);
+    MaterialNameTaken if the shared table or the key has the name already (also when another
+    request of the key is adding it at the same moment)."""
+    if material.name in shared_materials(settings):
+        raise MaterialNameTaken(material.name)
+    session.add(UserMaterial(owner=owner, name=material.name, properties=material.model_dump()))
+    try:
+        session.commit()
+    except IntegrityError:
+        session.rollback()
+        raise MaterialNameTaken(material.name) from None
     return material.to_material()

@@ -6,7 +6,7 @@ import uuid
 from datetime import datetime, timezone
 
 from sqlalchemy import (JSON, Boolean, CheckConstraint, DateTime, Float, ForeignKey, Index, Integer,
-                        LargeBinary, String)
+                        LargeBinary, String, text)
 from sqlalchemy.dialects.postgresql import JSONB
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column
 from sqlalchemy.types import TypeDecorator
@@ -55,6 +55,8 @@ class Job(Base):
             name="ck_jobs_status"),
         Index("ix_jobs_kind_status", "kind", "status"),
         Index("ix_jobs_created_at", "created_at"),
+        Index("ix_jobs_owner_kind_created_at", "owner", "kind", "created_at"),
+        Index("ix_jobs_owner_status", "owner", "status"),
     )
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
@@ -76,6 +78,11 @@ class Job(Base):
         String(36), ForeignKey("studies.id", ondelete="CASCADE", name="fk_jobs_study_id"),
         nullable=True, index=True)
     study_cell: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    #: the API key that submitted it (ApiKey.id; "" with authentication off)
+    owner: Mapped[str] = mapped_column(String(36), default="")
+    #: when it was sent to the workers; None while the fair-share dispatcher holds it
+    #: (services.platform.dispatch)
+    dispatched_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
 
 
 class Study(Base):
@@ -84,8 +91,10 @@ class Study(Base):
     others wait queued until a running one finishes (services.optimisation.study_jobs)."""
 
     __tablename__ = "studies"
+    __table_args__ = (Index("ix_studies_owner_created_at", "owner", "created_at"),)
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
+    owner: Mapped[str] = mapped_column(String(36), default="")
     #: the request as submitted: base scenario, axes or cells, name
     input: Mapped[dict] = mapped_column(JSONType)
     #: each cell's values by scenario field path, in cell order
@@ -99,10 +108,12 @@ class Study(Base):
 
 
 class UserMaterial(Base):
-    """A material added through the API; the built-in ones live in models/data/materials.json."""
+    """A material added through the API, private to the key that added it (``owner``); the
+    built-in ones live in models/data/materials.json, the operator's in DEMISURV_MATERIALS_FILE."""
 
-    __tablename__ = "materials"
+    __tablename__ = "user_materials"
 
+    owner: Mapped[str] = mapped_column(String(36), primary_key=True)
     name: Mapped[str] = mapped_column(String(80), primary_key=True)
     properties: Mapped[dict] = mapped_column(JSONType)
     created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
@@ -233,3 +244,37 @@ class CampaignChunk(Base):
     compute_s: Mapped[float | None] = mapped_column(Float, nullable=True)
     task_s: Mapped[float | None] = mapped_column(Float, nullable=True)
     records: Mapped[list | None] = mapped_column(Document, nullable=True)
+
+
+class ApiKey(Base):
+    """A client's API key. Only the SHA-256 of the token is stored; ``prefix`` (the token's
+    first characters) identifies it in listings. A revoked key keeps its row: it still owns
+    its jobs and materials, and its name may be given to a new key."""
+
+    __tablename__ = "api_keys"
+    __table_args__ = (
+        Index("ix_api_keys_active_name", "name", unique=True,
+              sqlite_where=text("revoked_at IS NULL"),
+              postgresql_where=text("revoked_at IS NULL")),
+    )
+
+    id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)
+    name: Mapped[str] = mapped_column(String(64))
+    prefix: Mapped[str] = mapped_column(String(16))
+    token_hash: Mapped[str] = mapped_column(String(64), unique=True)
+    admin: Mapped[bool] = mapped_column(Boolean, default=False)
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
+    revoked_at: Mapped[datetime | None] = mapped_column(UTCDateTime, nullable=True)
+
+
+class IdempotencyKey(Base):
+    """An ``Idempotency-Key`` a key sent with a POST that created a job: the request's hash
+    (method path and body) and the resource it created."""
+
+    __tablename__ = "idempotency_keys"
+
+    owner: Mapped[str] = mapped_column(String(36), primary_key=True)
+    key: Mapped[str] = mapped_column(String(255), primary_key=True)
+    request_hash: Mapped[str] = mapped_column(String(64))
+    resource_id: Mapped[str] = mapped_column(String(36))
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)

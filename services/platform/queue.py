@@ -39,6 +39,17 @@ TASKS = {
     CAMPAIGN_STEP: "orchestrator",
     CAMPAIGN_CHUNK: "demise",
 }
+#: Job kind -> the task that starts it and its arguments after the job id: what the gateway
+#: sends for a new job, and the fair-share dispatcher for a job it held back.
+FIRST_TASKS = {
+    "mission_sweep": (MISSION_SWEEP, ()),
+    "reentry_analysis": (REENTRY_ANALYSIS, ()),
+    "casualty_assessment": (CASUALTY_ASSESSMENT, ()),
+    "survivability_analysis": (SURVIVABILITY_ANALYSIS, ()),
+    "optimisation": (OPTIMISATION_STEP, (0,)),
+    "design_sweep": (OPTIMISATION_STEP, (0,)),
+    "reentry_campaign": (CAMPAIGN_STEP, (0,)),
+}
 #: An optimisation's evaluation task of each half (a design's halves run on their own queues).
 EVALUATE_TASKS = {"demise": EVALUATE_DEMISE, "survivability": EVALUATE_SURVIVABILITY}
 

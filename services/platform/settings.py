@@ -70,6 +70,30 @@ class Settings(BaseSettings):
                                                "population_grid_file (required with it)")
     population_grid_kind: Literal["count", "density"] = Field(
         "count", description="population_grid_file holds people per cell or per km^2")
+    auth: bool = Field(
+        False, description="require an API key (Authorization: Bearer) on every endpoint but "
+        "/healthz and /readyz; on in the compose stack. Off, the service is open and binds "
+        "loopback addresses only (embedded mode)")
+    auth_cache_s: float = Field(
+        2.0, ge=0, description="a gateway process remembers a key it looked up for this long: a "
+        "revoked key stops working within this many seconds")
+    quota_running_jobs: int = Field(
+        4, gt=0, description="a key's jobs sent to the workers at once (its fair share); its "
+        "other jobs wait in the database, queued, and go out as its running ones finish")
+    quota_queued_jobs: int = Field(
+        200, gt=0, description="a key's jobs waiting to run (a study counts its cells); a POST "
+        "beyond answers 429")
+    quota_evaluations: int = Field(
+        250000, gt=0, description="an optimisation's (or study cell's) population x "
+        "generations; beyond: 429")
+    quota_components: int = Field(
+        200, gt=0, description="components of one survivability configuration, objects of one "
+        "re-entry configuration; beyond: 429")
+    quota_campaign_samples: int = Field(
+        50000, gt=0, description="samples one re-entry campaign may ask for; beyond: 429 "
+        "(max_campaign_samples is the model's limit for every caller: 422)")
+    quota_retry_after_s: int = Field(
+        10, gt=0, description="the Retry-After a 429 sends for a full queue")
     api_host: str = "127.0.0.1"
     api_port: int = 8000
     worker_concurrency: int = Field(1, gt=0, description="processes per worker in embedded mode")
@@ -81,6 +105,16 @@ class Settings(BaseSettings):
     @property
     def broker_folder(self) -> Path:
         return self.data_dir / "broker"
+
+
+def is_loopback(host: str) -> bool:
+    """``localhost`` or an address of the loopback network (127.0.0.0/8, ::1)."""
+    import ipaddress
+
+    try:
+        return host == "localhost" or ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
 
 
 @lru_cache(maxsize=1)

@@ -40,6 +40,10 @@ t0=$(date +%s.%N)
 make compose-up
 cold_start=$(seconds_since "$t0")
 say "cold start (make compose-up: containers created, migrated, every service healthy): ${cold_start} s"
+KEY=$(cat .demisurv-admin-key)
+check "without an API key a job endpoint answers 401 with WWW-Authenticate: Bearer" \
+  sh -c "curl -si localhost:8000/v1/optimisations | grep -qi '^www-authenticate: bearer'"
+check "/healthz answers without a key" curl -sf localhost:8000/healthz
 
 for service in api worker-demise worker-survivability worker-orchestrator; do
   check "$service runs as a non-root user on a read-only root filesystem" \
@@ -47,7 +51,8 @@ for service in api worker-demise worker-survivability worker-orchestrator; do
 done
 
 {
-curl -s localhost:8000/v1/mission-budgets -H 'content-type: application/json' -d '{
+curl -s localhost:8000/v1/mission-budgets -H "Authorization: Bearer $KEY" \
+  -H 'content-type: application/json' -d '{
   "spacecraft_mass_kg": 4085, "cross_section_m2": 18, "altitude_km": 817,
   "inclination_deg": 98.7, "lifetime_years": 5}'
 } >"$out/budget.json"
@@ -55,25 +60,25 @@ check "mission budget: total delta-V 184.33 m/s (the README's figure)" \
   jq -e '(.delta_v_m_s.total * 100 | round) == 18433' "$out/budget.json"
 
 t0=$(date +%s.%N)
-id=$(curl -s localhost:8000/v1/optimisations -H 'Prefer: wait=60' \
+id=$(curl -s localhost:8000/v1/optimisations -H "Authorization: Bearer $KEY" -H 'Prefer: wait=60' \
   -H 'content-type: application/json' -d @examples/optimisation/reference.json | jq -r .id)
 first_optimisation=$(seconds_since "$t0")
 check "the optimisation was created" test -n "$id" -a "$id" != null
 
 {
-curl -s localhost:8000/v1/optimisations/$id | jq '{status, progress}'
+curl -s localhost:8000/v1/optimisations/$id -H "Authorization: Bearer $KEY" | jq '{status, progress}'
 } >"$out/optimisation.json"
 check "the reference optimisation completed its 60 generations" \
   jq -e '.status == "completed" and .progress.generation == 60' "$out/optimisation.json"
 say "first optimisation in the fresh stack (reference, population 80, 60 generations): ${first_optimisation} s wall"
 
 rm -f front.png
-curl -s localhost:8000/v1/optimisations/$id/front.png -o front.png
+curl -s localhost:8000/v1/optimisations/$id/front.png -H "Authorization: Bearer $KEY" -o front.png
 check "the front plot is a PNG" test "$(head -c 8 front.png | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a
 rm -f front.png
 
 {
-curl -s localhost:8000/v1/reentry-analyses -H 'Prefer: wait=60' \
+curl -s localhost:8000/v1/reentry-analyses -H "Authorization: Bearer $KEY" -H 'Prefer: wait=60' \
   -H 'content-type: application/json' -d @examples/reentry/reference.json
 } >"$out/reentry.json"
 check "re-entry analysis with Prefer: wait answers completed, with the liquid mass fraction" \

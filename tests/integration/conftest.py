@@ -124,15 +124,33 @@ def http_ok(url: str) -> bool:
         return False
 
 
+def create_key(env: dict, name: str, admin: bool = False) -> str:
+    """A new API key made by the operator's CLI (``demisurv keys create``): its stdout."""
+    out = subprocess.run([DEMISURV, "keys", "create", name] + (["--admin"] if admin else []),
+                         env=env, check=True, capture_output=True, text=True, timeout=60)
+    return out.stdout.strip()
+
+
 @dataclass
 class Stack:
     base_url: str
     env: dict
     database_url: str
     processes: dict[str, Process] = field(default_factory=dict)
+    #: the admin key every client sends unless told otherwise (authentication is on)
+    admin_key: str | None = None
 
-    def client(self) -> httpx.Client:
+    def client(self, key: str | None = None) -> httpx.Client:
+        """A client sending ``key`` (default: the stack's admin key)."""
+        key = key or self.admin_key
+        return httpx.Client(base_url=self.base_url, timeout=60,
+                            headers={"Authorization": f"Bearer {key}"} if key else None)
+
+    def anonymous(self) -> httpx.Client:
         return httpx.Client(base_url=self.base_url, timeout=60)
+
+    def new_key(self, name: str, admin: bool = False) -> str:
+        return create_key(self.env, f"{name}-{uuid.uuid4().hex[:8]}", admin)
 
     def start_worker(self, name: str, queues: str, logdir: Path, concurrency: int = 1,
                      beat: bool = False) -> Process:
@@ -148,15 +166,21 @@ class Stack:
 def stack(postgres_url, redis_url, tmp_path_factory):
     """uvicorn + one Celery worker (all queues) on PostgreSQL and Redis, as separate processes."""
     logdir = tmp_path_factory.mktemp("stack-logs")
+    operator_materials = logdir / "operator-materials.json"
+    operator_materials.write_text('{"materials": []}')
     env = os.environ.copy() | {
         "DEMISURV_DATABASE_URL": postgres_url,
         "DEMISURV_BROKER_URL": redis_url,
         "DEMISURV_DATA_DIR": str(logdir / "var"),
         "DEMISURV_MAX_SWEEP_POINTS": "5000",
+        "DEMISURV_AUTH": "true",
+        # an operator's material file, empty to begin with (tests add to it and restore it)
+        "DEMISURV_MATERIALS_FILE": str(operator_materials),
     }
     subprocess.run([DEMISURV, "migrate"], env=env, check=True, capture_output=True, timeout=120)
     port = free_port()
-    s = Stack(base_url=f"http://127.0.0.1:{port}", env=env, database_url=postgres_url)
+    s = Stack(base_url=f"http://127.0.0.1:{port}", env=env, database_url=postgres_url,
+              admin_key=create_key(env, "integration-admin", admin=True))
     api = spawn("api", [DEMISURV, "api", "--host", "127.0.0.1", "--port", str(port),
                         "--log-level", "warning"], env, logdir)
     s.processes["api"] = api

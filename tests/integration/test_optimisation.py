@@ -168,7 +168,8 @@ def test_the_cli_follows_an_optimisation_on_the_service_and_writes_the_front(sta
     path = tmp_path / "scenario.json"
     path.write_text(json.dumps(small(seed=31)))
     out = subprocess.run([DEMISURV, "optimise", str(path), "--api", stack.base_url, "--out",
-                          str(tmp_path / "out")], capture_output=True, text=True, timeout=300)
+                          str(tmp_path / "out")], capture_output=True, text=True, timeout=300,
+                         env=stack.env | {"DEMISURV_API_KEY": stack.admin_key})
     assert out.returncode == 0, out.stderr
     assert "submitted" in out.stderr and "generation 4/4" in out.stderr
     front = json.loads((tmp_path / "out/front.json").read_text())

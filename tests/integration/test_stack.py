@@ -128,12 +128,13 @@ def test_when_the_broker_is_down_the_gateway_is_not_ready_and_refuses_work_with_
         assert ready.json()["checks"]["database"] == "ok"
         assert ready.json()["checks"]["broker"].startswith("error")
         started = time.monotonic()
-        response = httpx.post(f"{base}/v1/sweeps", json=SWEEP, timeout=60)
+        auth = {"Authorization": f"Bearer {stack.admin_key}"}
+        response = httpx.post(f"{base}/v1/sweeps", json=SWEEP, timeout=60, headers=auth)
         assert response.status_code == 503
         assert time.monotonic() - started < 15  # refused promptly, not after endless retries
         job_id = re.search(r"job ([0-9a-f-]{36})", response.json()["detail"]).group(1)
         # the job was recorded, and records why it did not start
-        job = httpx.get(f"{base}/v1/sweeps/{job_id}", timeout=10).json()
+        job = httpx.get(f"{base}/v1/sweeps/{job_id}", timeout=10, headers=auth).json()
         assert job["status"] == "failed" and job["error"]["type"] == "BrokerUnavailable"
     finally:
         api.stop()

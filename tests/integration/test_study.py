@@ -43,7 +43,8 @@ def followed(stack, tmp_path_factory):
     path = folder / "study.json"
     path.write_text(json.dumps(SMALL))
     remote = subprocess.run([DEMISURV, "study", str(path), "--api", stack.base_url, "--out",
-                             str(folder / "api")], capture_output=True, text=True, timeout=600)
+                             str(folder / "api")], capture_output=True, text=True, timeout=600,
+                            env=stack.env | {"DEMISURV_API_KEY": stack.admin_key})
     assert remote.returncode == 0, remote.stderr
     local = subprocess.run([DEMISURV, "study", str(path), "--local", "--processes", "2",
                             "--out", str(folder / "local")], capture_output=True, text=True,

@@ -11,7 +11,7 @@ def settings(tmp_path) -> Settings:
     # a database of the test's own: never the DEMISURV_DATABASE_URL of the environment (the
     # compose stack's test container points it at the stack's shared PostgreSQL)
     s = Settings(data_dir=tmp_path / "var", database_url=None, broker_url="filesystem://",
-                 max_sweep_points=1000)
+                 max_sweep_points=1000, auth=False)
     upgrade(s.sqlalchemy_url)
     return s
 

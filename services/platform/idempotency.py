@@ -1,0 +1,50 @@
+"""``Idempotency-Key``: a client that lost the answer to a POST sends it again with the same
+key and gets the job the first one created, not a second job.
+
+A key is scoped to the API key that sent it. The request is remembered by the SHA-256 of its
+path and its validated body (the JSON the job stores, so the order of fields and the spelling
+of numbers do not matter); the same key with another request is refused (422), never
+silently answered with a job for something else. The row is written in the transaction that
+creates the job: two requests racing with one key create one job.
+"""
+
+from __future__ import annotations
+
+import hashlib
+
+import orjson
+from sqlalchemy import Connection, insert, select
+
+from services.platform.orm import IdempotencyKey, utcnow
+
+_keys = IdempotencyKey.__table__
+
+
+class IdempotencyKeyReused(ValueError):
+    """The key was sent before with another request."""
+
+
+def request_hash(path: str, body: dict) -> str:
+    return hashlib.sha256(orjson.dumps({"path": path, "body": body},
+                                       option=orjson.OPT_SORT_KEYS)).hexdigest()
+
+
+def created_by(connection: Connection, owner: str, key: str, digest: str) -> str | None:
+    """The id of the resource the key created for this request; None if it is new.
+    Raises IdempotencyKeyReused when it was sent with another request."""
+    row = connection.execute(select(_keys.c.request_hash, _keys.c.resource_id).where(
+        _keys.c.owner == owner, _keys.c.key == key)).first()
+    if row is None:
+        return None
+    if row.request_hash != digest:
+        raise IdempotencyKeyReused(
+            f"the Idempotency-Key {key!r} was sent before with another request (path or body); "
+            "use a new key for a new request")
+    return row.resource_id
+
+
+def remember(connection: Connection, owner: str, key: str, digest: str, resource_id: str) -> None:
+    """Inside the transaction that creates the resource (IntegrityError: another request with
+    the key got there first)."""
+    connection.execute(insert(_keys), {"owner": owner, "key": key, "request_hash": digest,
+                                       "resource_id": resource_id, "created_at": utcnow()})
