@@ -23,7 +23,7 @@ from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from services.platform import dispatch, jobs
-from services.platform.db import get_engine, session_scope
+from services.platform.db import get_autocommit_engine, get_engine, session_scope
 from services.platform.errors import InputError
 from services.platform.idempotency import (IdempotencyKeyReused, created_by, remember,
                                            request_hash)
@@ -96,15 +96,20 @@ def _submit(settings: Settings, celery: Celery, owner: str, kind: str, job_input
     task, args = FIRST_TASKS[kind]
     queue_of(task)  # an unknown task name is a bug (500), not the broker being away (503)
     digest = request_hash(path, job_input) if idempotency_key else None
-    with get_engine(settings).connect() as connection:
+    # one statement in autocommit (one round trip), or a transaction with the key's row
+    engine = get_engine(settings) if idempotency_key else get_autocommit_engine(settings)
+    with engine.connect() as connection:
         try:
             if idempotency_key:
                 replayed = created_by(connection, owner, idempotency_key, digest)
                 if replayed is not None:
                     connection.rollback()
                     return _read(settings, replayed, None), True
-            dispatched = dispatch.admit(connection, owner, settings)
-            job = jobs.create_job(connection, kind, job_input, owner, dispatched)
+            job = jobs.create_admitted_job(connection, kind, job_input, owner,
+                                           settings.quota_queued_jobs,
+                                           settings.quota_running_jobs)
+            if job is None:
+                raise dispatch.full(connection, owner, settings)
             if idempotency_key:
                 remember(connection, owner, idempotency_key, digest, job.id)
             connection.commit()
@@ -114,7 +119,7 @@ def _submit(settings: Settings, celery: Celery, owner: str, kind: str, job_input
                          None), True
         except IdempotencyKeyReused as exc:
             raise HTTPException(422, str(exc)) from None
-    if not dispatched:
+    if job.dispatched_at is None:  # held: the dispatcher sends it when the key has room
         return job, False
     try:
         send(celery, task, job.id, *args)

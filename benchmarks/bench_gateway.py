@@ -1,13 +1,15 @@
-"""Gateway throughput: POST /v1/sweeps (validate, insert the job, enqueue) on one core."""
+"""Gateway throughput: POST /v1/sweeps (authenticate, validate, check the key's quota, insert
+the job, enqueue) on one core, with authentication on."""
 
 from __future__ import annotations
 
 import asyncio
 import json
 import os
+import subprocess
 import time
 
-from benchmarks.stack import backing_services, gateway
+from benchmarks.stack import DEMISURV, backing_services, gateway
 
 SWEEP = {"spacecraft_mass_kg": [1000], "lifetime_years": [5], "altitude_km": [800]}
 BUDGET = {"spacecraft_mass_kg": 2000, "cross_section_m2": 7.3, "altitude_km": 800,
@@ -34,10 +36,11 @@ async def _connection(host: str, port: int, request: bytes, expect: bytes, count
     return failures
 
 
-async def _hammer(base: str, path: str, body: dict, expect: int) -> float:
+async def _hammer(base: str, path: str, body: dict, expect: int, key: str) -> float:
     host, port = base.removeprefix("http://").split(":")
     payload = json.dumps(body).encode()
     request = (f"POST {path} HTTP/1.1\r\nHost: {host}\r\nContent-Type: application/json\r\n"
+               f"Authorization: Bearer {key}\r\n"
                f"Content-Length: {len(payload)}\r\n\r\n").encode() + payload
     status = f"HTTP/1.1 {expect}".encode()
     await _connection(host, int(port), request, status, 50)  # warm-up
@@ -54,11 +57,19 @@ async def _hammer(base: str, path: str, body: dict, expect: int) -> float:
 def run() -> list[dict]:
     if hasattr(os, "sched_setaffinity") and os.cpu_count() > 1:
         os.sched_setaffinity(0, {1})  # the client on core 1, the gateway pinned to core 0
-    with backing_services() as (env, backing), gateway(env) as base:
-        enqueue = asyncio.run(_hammer(base, "/v1/sweeps", SWEEP, 202))
-        inline = asyncio.run(_hammer(base, "/v1/mission-budgets", BUDGET, 200))
+    with backing_services() as (env, backing):
+        # every job goes to the broker (no key's share or queue is full: the path that costs
+        # most), and every request is authenticated
+        env |= {"DEMISURV_AUTH": "true", "DEMISURV_QUOTA_RUNNING_JOBS": "100000",
+                "DEMISURV_QUOTA_QUEUED_JOBS": "100000"}
+        with gateway(env) as base:
+            key = subprocess.run([DEMISURV, "keys", "create", "bench"], env=env, check=True,
+                                 capture_output=True, text=True).stdout.strip()
+            enqueue = asyncio.run(_hammer(base, "/v1/sweeps", SWEEP, 202, key))
+            inline = asyncio.run(_hammer(base, "/v1/mission-budgets", BUDGET, 200, key))
     notes = (f"{REQUESTS} requests, {CONCURRENCY} concurrent, one uvicorn process pinned to "
-             f"one core, {backing}; the client runs on the other core")
+             f"one core, {backing}, authentication and quotas on; the client runs on the other "
+             "core")
     return [
         {"name": "gateway: POST /v1/sweeps (enqueue) throughput", "value": enqueue,
          "unit": "req/s", "budget": 300, "better": "higher", "notes": notes},

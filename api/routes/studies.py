@@ -107,7 +107,7 @@ def _submit(settings: Settings, celery: Celery, owner: str, body: StudyRequest,
                 replayed = created_by(connection, owner, idempotency_key, digest)
                 if replayed is not None:
                     return replayed, True
-            dispatch.admit(connection, owner, settings, adding=len(cells))
+            dispatch.check_room(connection, owner, settings, adding=len(cells))
             study_id, released = study_jobs.create_study(
                 connection, request_input, cells, settings.study_running_cells, owner)
             if idempotency_key:

@@ -13,8 +13,11 @@ sent (``dispatched_at`` set) when it is created, if its key is under its share; 
 one of the key's jobs finishes (:func:`release_after`, run by the tasks that finish jobs) or,
 should that release be lost, by the reconciler's beat (:func:`reconcile`).
 
-Each key's admissions and releases are serialised by a transaction-level advisory lock on
-PostgreSQL, so concurrent requests count each other; SQLite serialises its writers anyway.
+The gateway admits a job in the statement that inserts it
+(services.platform.jobs.create_admitted_job): concurrent requests of one key do not count each
+other, so a key may pass its quotas by as many requests as it has in flight. Releases, in the
+workers, are serialised per key by a transaction-level advisory lock on PostgreSQL (SQLite
+serialises its writers anyway), so two jobs finishing at once do not both fill the same slot.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from sqlalchemy import Connection, func, select, text, update
 from services.platform.db import session_scope
 from services.platform.orm import FINAL_STATUSES, Job, utcnow
 from services.platform.queue import FIRST_TASKS, Send
-from services.platform.quotas import check_queue
+from services.platform.quotas import QuotaExceeded, check_queue, queue_full
 from services.platform.settings import Settings
 
 _jobs = Job.__table__
@@ -45,18 +48,21 @@ def _running(connection: Connection, owner: str) -> int:
         _jobs.c.dispatched_at.is_not(None), _jobs.c.study_id.is_(None))).scalar_one()
 
 
-def admit(connection: Connection, owner: str, settings: Settings, adding: int = 1) -> bool:
-    """Check the key's queue quota for ``adding`` new jobs (QuotaExceeded when full) and say
-    whether a new job may go to the workers at once. Call inside the transaction that then
-    inserts the jobs."""
-    _lock(connection, owner)
-    queued, running = connection.execute(
-        select(func.count().filter(_jobs.c.status == "queued"),
-               func.count().filter(_jobs.c.dispatched_at.is_not(None),
-                                   _jobs.c.study_id.is_(None)))
-        .where(_jobs.c.owner == owner, _jobs.c.status.in_(_UNFINISHED))).one()
-    check_queue(queued, adding, settings.quota_queued_jobs, settings.quota_retry_after_s)
-    return running < settings.quota_running_jobs
+def queued(connection: Connection, owner: str) -> int:
+    return connection.execute(select(func.count()).select_from(_jobs).where(
+        _jobs.c.owner == owner, _jobs.c.status == "queued")).scalar_one()
+
+
+def check_room(connection: Connection, owner: str, settings: Settings, adding: int = 1) -> None:
+    """QuotaExceeded unless the key's queue has room for ``adding`` more jobs."""
+    check_queue(queued(connection, owner), adding, settings.quota_queued_jobs,
+                settings.quota_retry_after_s)
+
+
+def full(connection: Connection, owner: str, settings: Settings) -> QuotaExceeded:
+    """The refusal of a job that found the key's queue full."""
+    return queue_full(queued(connection, owner), 1, settings.quota_queued_jobs,
+                      settings.quota_retry_after_s)
 
 
 def release(connection: Connection, owner: str, share: int) -> list[tuple[str, str]]:

@@ -41,6 +41,42 @@ def create_job(connection: Session | Connection, kind: str, job_input: dict, own
                dispatched_at=dispatched_at)
 
 
+# The same, admitted by the key's quotas in the same statement (services.platform.dispatch):
+# no row when the key has ``queue_limit`` jobs queued; held (dispatched_at NULL) when it has
+# ``share`` jobs sent to the workers and unfinished.
+_INSERT_ADMITTED_JOB = text(
+    "INSERT INTO jobs (id, kind, status, input, attempts, cancel_requested, created_at, "
+    "updated_at, owner, dispatched_at) "
+    "SELECT :id, :kind, 'queued', :input, 0, :cancel, :now, :now, :owner, "
+    "CASE WHEN load.running < :share THEN :now END FROM ("
+    " SELECT count(*) FILTER (WHERE status = 'queued') AS queued,"
+    " count(*) FILTER (WHERE dispatched_at IS NOT NULL AND study_id IS NULL) AS running"
+    " FROM jobs WHERE owner = :owner AND status IN ('queued', 'running')) AS load "
+    "WHERE load.queued < :queue_limit RETURNING dispatched_at"
+).bindparams(bindparam("input", type_=JSONType), bindparam("now", type_=DateTime(timezone=True)),
+             bindparam("cancel", type_=Boolean()))
+
+
+def create_admitted_job(connection: Session | Connection, kind: str, job_input: dict,
+                        owner: str, queue_limit: int, share: int) -> Job | None:
+    """Insert a queued job of ``owner`` if it has fewer than ``queue_limit`` jobs queued, sent
+    to the workers if it has fewer than ``share`` there (else held); None when the queue is
+    full. One statement: the gateway's hot path costs one round trip. Concurrent requests of
+    one key do not see each other's rows, so a key may pass its limits by as many requests as
+    it has in flight at once."""
+    now = utcnow()
+    job_id = new_id()
+    row = connection.execute(_INSERT_ADMITTED_JOB, {
+        "id": job_id, "kind": kind, "input": job_input, "now": now, "cancel": False,
+        "owner": owner, "share": share, "queue_limit": queue_limit}).first()
+    if row is None:
+        return None
+    dispatched_at = now if row.dispatched_at is not None else None
+    return Job(id=job_id, kind=kind, status="queued", input=job_input, attempts=0,
+               cancel_requested=False, created_at=now, updated_at=now, owner=owner,
+               dispatched_at=dispatched_at)
+
+
 def get_job(session: Session, job_id: str, kind: str | tuple[str, ...] | None = None,
             scope: str | None = None) -> Job | None:
     """The job of that kind, if ``scope`` (an owner; None: any) may see it."""

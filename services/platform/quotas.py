@@ -28,10 +28,14 @@ def check_size(quota: str, requested: int, limit: int, what: str, setting: str,
                             f"(setting DEMISURV_{setting.upper()})", retry_after_s)
 
 
+def queue_full(queued: int, adding: int, limit: int, retry_after_s: int) -> QuotaExceeded:
+    return QuotaExceeded("queued_jobs", limit, queued + adding,
+                         f"this key has {queued} jobs waiting to run and asks for {adding} "
+                         f"more; the quota is {limit} (setting DEMISURV_QUOTA_QUEUED_JOBS): "
+                         "retry when some have started", retry_after_s)
+
+
 def check_queue(queued: int, adding: int, limit: int, retry_after_s: int) -> None:
     """Refuse ``adding`` more jobs to a key's ``queued`` ones beyond ``limit``."""
     if queued + adding > limit:
-        raise QuotaExceeded("queued_jobs", limit, queued + adding,
-                            f"this key has {queued} jobs waiting to run and asks for {adding} "
-                            f"more; the quota is {limit} (setting DEMISURV_QUOTA_QUEUED_JOBS): "
-                            "retry when some have started", retry_after_s)
+        raise queue_full(queued, adding, limit, retry_after_s)
