@@ -25,8 +25,8 @@ from starlette.concurrency import run_in_threadpool
 from services.platform import dispatch, jobs
 from services.platform.db import get_autocommit_engine, get_engine, session_scope
 from services.platform.errors import InputError
-from services.platform.idempotency import (IdempotencyKeyReused, created_by, remember,
-                                           request_hash)
+from services.platform.idempotency import (IdempotencyKeyReused, created_by, forget,
+                                           remember, request_hash)
 from services.platform.keys import Principal
 from services.platform.materials import materials
 from services.platform.orm import FINAL_STATUSES
@@ -103,8 +103,11 @@ def _submit(settings: Settings, celery: Celery, owner: str, kind: str, job_input
             if idempotency_key:
                 replayed = created_by(connection, owner, idempotency_key, digest)
                 if replayed is not None:
-                    connection.rollback()
-                    return _read(settings, replayed, None), True
+                    job = _read(settings, replayed, None)
+                    if job is not None:
+                        connection.rollback()
+                        return job, True
+                    forget(connection, owner, idempotency_key)  # its job was purged
             job = jobs.create_admitted_job(connection, kind, job_input, owner,
                                            settings.quota_queued_jobs,
                                            settings.quota_running_jobs)

@@ -76,8 +76,10 @@ def run_embedded(settings: Settings, host: str | None = None, port: int | None =
             print("demisurv: the gateway or the worker failed to start", file=sys.stderr)
             return 1
         print(f"demisurv is running at {url} (database {settings.sqlalchemy_url}, "
-              f"broker {settings.broker_url} in {settings.broker_folder}); Ctrl-C stops it",
-              flush=True)
+              f"broker {settings.broker_url} in {settings.broker_folder}; "
+              + ("API keys required" if settings.auth else
+                 "authentication off: open, on this machine only")
+              + "); Ctrl-C stops it", flush=True)
         while not stopping:
             if any(p.poll() is not None for p in processes):
                 print("demisurv: a child process exited; stopping", file=sys.stderr)

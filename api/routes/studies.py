@@ -23,8 +23,8 @@ from services.optimisation.study import Cell, StudyRequest, check_cells, expand
 from services.optimisation.study_summary import fronts_zip, summary_csv
 from services.platform import dispatch
 from services.platform.db import session_scope
-from services.platform.idempotency import (IdempotencyKeyReused, created_by, remember,
-                                           request_hash)
+from services.platform.idempotency import (IdempotencyKeyReused, created_by, forget,
+                                           remember, request_hash)
 from services.platform.orm import FINAL_STATUSES
 from services.platform.queue import OPTIMISATION_STEP, send
 from services.platform.settings import Settings
@@ -105,8 +105,10 @@ def _submit(settings: Settings, celery: Celery, owner: str, body: StudyRequest,
         try:
             if idempotency_key:
                 replayed = created_by(connection, owner, idempotency_key, digest)
-                if replayed is not None:
+                if replayed is not None and study_jobs.get_study(session, replayed):
                     return replayed, True
+                if replayed is not None:
+                    forget(connection, owner, idempotency_key)  # its study was purged
             dispatch.check_room(connection, owner, settings, adding=len(cells))
             study_id, released = study_jobs.create_study(
                 connection, request_input, cells, settings.study_running_cells, owner)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import hashlib
 
 import orjson
-from sqlalchemy import Connection, insert, select
+from sqlalchemy import Connection, delete, insert, select
 
 from services.platform.orm import IdempotencyKey, utcnow
 
@@ -41,6 +41,11 @@ def created_by(connection: Connection, owner: str, key: str, digest: str) -> str
             f"the Idempotency-Key {key!r} was sent before with another request (path or body); "
             "use a new key for a new request")
     return row.resource_id
+
+
+def forget(connection: Connection, owner: str, key: str) -> None:
+    """Drop a key whose resource is gone (purged): the request may create a new one."""
+    connection.execute(delete(_keys).where(_keys.c.owner == owner, _keys.c.key == key))
 
 
 def remember(connection: Connection, owner: str, key: str, digest: str, resource_id: str) -> None:

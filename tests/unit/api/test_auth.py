@@ -131,3 +131,14 @@ def test_the_same_idempotency_key_and_body_give_the_same_job(app, keys):
 
 def test_with_authentication_off_every_request_is_served(client):
     assert client.get("/v1/materials").status_code == 200
+
+
+def test_an_idempotency_key_whose_job_was_purged_creates_a_new_job(app, keys, auth_settings):
+    from services.platform.orm import Job
+
+    with client_of(app, keys["alice"]) as alice:
+        first = alice.post("/v1/sweeps", json=SWEEP, headers={"Idempotency-Key": "k-2"})
+        with session_scope(auth_settings) as session:
+            session.delete(session.get(Job, first.json()["id"]))
+        again = alice.post("/v1/sweeps", json=SWEEP, headers={"Idempotency-Key": "k-2"})
+    assert again.status_code == 202 and again.json()["id"] != first.json()["id"]
