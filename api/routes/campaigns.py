@@ -74,9 +74,10 @@ async def _respond(settings, job_id: str, wait_s: float, created: bool, scope: s
 async def post_campaign(body: CampaignConfig, settings: SettingsDep, celery: CeleryDep,
                         principal: PrincipalDep, prefer: PreferHeader = None,
                         idempotency_key: IdempotencyHeader = None) -> Response:
-    within_quota(settings, "campaign_samples", body.samples, "samples")
     within_quota(settings, "components", len(body.objects), "the number of objects")
     await check_against_materials(settings, checker(settings), body, principal)
+    # after the checks: more than max_campaign_samples is invalid input for everyone (422)
+    within_quota(settings, "campaign_samples", body.samples, "samples")
     job, replayed = await submit(settings, celery, principal, KIND_CAMPAIGN,
                                  body.model_dump(mode="json"), router.prefix, idempotency_key)
     return await _respond(settings, job.id, requested_wait(prefer, settings), created=True,

@@ -142,3 +142,32 @@ def test_an_idempotency_key_whose_job_was_purged_creates_a_new_job(app, keys, au
             session.delete(session.get(Job, first.json()["id"]))
         again = alice.post("/v1/sweeps", json=SWEEP, headers={"Idempotency-Key": "k-2"})
     assert again.status_code == 202 and again.json()["id"] != first.json()["id"]
+
+
+def test_a_configuration_over_the_component_quota_is_refused_before_its_checks(app, keys):
+    import json
+    from pathlib import Path
+
+    request = json.loads((Path(__file__).parents[3] / "examples/survivability/six_tanks.json")
+                         .read_text())
+    request["components"] = [request["components"][0] | {"id": f"c{i}"} for i in range(201)]
+    with client_of(app, keys["alice"]) as alice:
+        response = alice.post("/v1/survivability-analyses", json=request)
+    assert response.status_code == 429, response.text
+    assert response.json()["quota"] == "components" and response.json()["requested"] == 201
+
+
+def test_a_campaign_over_the_sample_quota_answers_429_and_over_the_model_limit_422(app, keys,
+                                                                                   auth_settings):
+    import json
+    from pathlib import Path
+
+    campaign = json.loads((Path(__file__).parents[3] / "examples/campaign/reference.json")
+                          .read_text())
+    with client_of(app, keys["alice"]) as alice:
+        over_quota = alice.post("/v1/reentry-campaigns", json=campaign | {
+            "samples": auth_settings.quota_campaign_samples + 1})
+        over_limit = alice.post("/v1/reentry-campaigns", json=campaign | {
+            "samples": auth_settings.max_campaign_samples + 1})
+    assert over_quota.status_code == 429 and over_quota.json()["quota"] == "campaign_samples"
+    assert over_limit.status_code == 422
