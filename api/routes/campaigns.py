@@ -3,6 +3,7 @@ from __future__ import annotations
 from enum import Enum
 
 from fastapi import APIRouter, HTTPException, Response
+from fastapi.responses import StreamingResponse
 from starlette.concurrency import run_in_threadpool
 
 from api.auth import PrincipalDep
@@ -12,6 +13,8 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource,
                            job_page, job_response, requested_wait, submit, wait_for,
                            within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
+from services.analyses.campaign import samples_csv
+from services.analyses.campaign_jobs import StoredRecords
 from services.analyses.campaign_progress import live_progress
 from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig, check_campaign_config
 from services.analyses.casualty import check_casualty_inputs, deployment_population
@@ -106,8 +109,20 @@ async def get_campaign(job_id: str, settings: SettingsDep, principal: PrincipalD
             summary="Every sample: its inputs, E_c and per fragment demised, demise altitude, "
                     "impact energy, casualty area",
             responses={**NOT_DONE, 200: {"content": {"text/csv": {}}}})
-def get_samples_csv(job_id: str, session: SessionDep, principal: PrincipalDep) -> Response:
-    return artifact(session, job_id, KIND_CAMPAIGN, "samples.csv", principal.scope)
+def get_samples_csv(job_id: str, settings: SettingsDep, session: SessionDep,
+                    principal: PrincipalDep) -> Response:
+    job = existing_job(session, job_id, KIND_CAMPAIGN, principal.scope)
+    if job.status != "completed":
+        raise HTTPException(409, f"the {job.kind} is {job.status}; samples.csv exists once it "
+                                 "has completed")
+    paths = [x["path"] for x in job.result["inputs"]]
+    fragments = job.result["fragments"]
+
+    def lines():  # a session of its own: the request's closes before the body is sent
+        with session_scope(settings) as own:
+            yield from samples_csv(paths, StoredRecords(own, job_id), fragments)
+
+    return StreamingResponse(lines(), media_type="text/csv; charset=utf-8")
 
 
 @router.get("/{job_id}/plots/{name}", response_class=Response,
