@@ -72,6 +72,7 @@ def fragile_stack(tmp_path_factory):
         "DEMISURV_EVALUATION_TASKS_PER_QUEUE": "6",
         "DEMISURV_RECONCILE_INTERVAL_S": "1",
         "DEMISURV_RECONCILE_STALE_S": "4",
+        "DEMISURV_AUTH": "false",  # open (the compose test container's environment has it on)
     }
     subprocess.run([DEMISURV, "migrate"], env=env, check=True, capture_output=True, timeout=120)
     port = free_port()
