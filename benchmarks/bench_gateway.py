@@ -36,18 +36,22 @@ async def _connection(host: str, port: int, request: bytes, expect: bytes, count
     return failures
 
 
-async def _hammer(base: str, path: str, body: dict, expect: int, key: str) -> float:
+async def _hammer(base: str, path: str, body: dict, expect: int, keys: list[str]) -> float:
+    """Each connection is a client with a key of its own (keys[i])."""
     host, port = base.removeprefix("http://").split(":")
     payload = json.dumps(body).encode()
-    request = (f"POST {path} HTTP/1.1\r\nHost: {host}\r\nContent-Type: application/json\r\n"
-               f"Authorization: Bearer {key}\r\n"
-               f"Content-Length: {len(payload)}\r\n\r\n").encode() + payload
+
+    def request(key: str) -> bytes:
+        return (f"POST {path} HTTP/1.1\r\nHost: {host}\r\nContent-Type: application/json\r\n"
+                f"Authorization: Bearer {key}\r\n"
+                f"Content-Length: {len(payload)}\r\n\r\n").encode() + payload
+
     status = f"HTTP/1.1 {expect}".encode()
-    await _connection(host, int(port), request, status, 50)  # warm-up
+    await _connection(host, int(port), request(keys[0]), status, 50)  # warm-up
     started = time.perf_counter()
     failures = await asyncio.gather(*(
-        _connection(host, int(port), request, status, REQUESTS // CONCURRENCY)
-        for _ in range(CONCURRENCY)))
+        _connection(host, int(port), request(keys[i]), status, REQUESTS // CONCURRENCY)
+        for i in range(CONCURRENCY)))
     elapsed = time.perf_counter() - started
     if sum(failures):
         raise RuntimeError(f"{sum(failures)} of {REQUESTS} requests to {path} failed")
@@ -58,18 +62,19 @@ def run() -> list[dict]:
     if hasattr(os, "sched_setaffinity") and os.cpu_count() > 1:
         os.sched_setaffinity(0, {1})  # the client on core 1, the gateway pinned to core 0
     with backing_services() as (env, backing):
-        # every job goes to the broker (no key's share or queue is full: the path that costs
-        # most), and every request is authenticated
-        env |= {"DEMISURV_AUTH": "true", "DEMISURV_QUOTA_RUNNING_JOBS": "100000",
-                "DEMISURV_QUOTA_QUEUED_JOBS": "100000"}
+        # authentication on, the default queue quota (each client queues fewer than its 200),
+        # and every job sent to the broker (no client's running share is full: the path that
+        # costs most)
+        env |= {"DEMISURV_AUTH": "true", "DEMISURV_QUOTA_RUNNING_JOBS": "100000"}
         with gateway(env) as base:
-            key = subprocess.run([DEMISURV, "keys", "create", "bench"], env=env, check=True,
-                                 capture_output=True, text=True).stdout.strip()
-            enqueue = asyncio.run(_hammer(base, "/v1/sweeps", SWEEP, 202, key))
-            inline = asyncio.run(_hammer(base, "/v1/mission-budgets", BUDGET, 200, key))
-    notes = (f"{REQUESTS} requests, {CONCURRENCY} concurrent, one uvicorn process pinned to "
-             f"one core, {backing}, authentication and quotas on; the client runs on the other "
-             "core")
+            keys = [subprocess.run([DEMISURV, "keys", "create", f"bench-{i}"], env=env,
+                                   check=True, capture_output=True, text=True).stdout.strip()
+                    for i in range(CONCURRENCY)]
+            enqueue = asyncio.run(_hammer(base, "/v1/sweeps", SWEEP, 202, keys))
+            inline = asyncio.run(_hammer(base, "/v1/mission-budgets", BUDGET, 200, keys))
+    notes = (f"{REQUESTS} requests from {CONCURRENCY} concurrent clients, each with an API key "
+             f"of its own, one uvicorn process pinned to one core, {backing}, authentication "
+             "and quotas on; the clients run on the other core")
     return [
         {"name": "gateway: POST /v1/sweeps (enqueue) throughput", "value": enqueue,
          "unit": "req/s", "budget": 300, "better": "higher", "notes": notes},

@@ -43,15 +43,18 @@ def create_job(connection: Session | Connection, kind: str, job_input: dict, own
 
 # The same, admitted by the key's quotas in the same statement (services.platform.dispatch):
 # no row when the key has ``queue_limit`` jobs queued; held (dispatched_at NULL) when it has
-# ``share`` jobs sent to the workers and unfinished.
+# ``share`` jobs sent to the workers and unfinished. Each count stops at its limit, so the
+# statement costs the same whatever a key's backlog.
 _INSERT_ADMITTED_JOB = text(
     "INSERT INTO jobs (id, kind, status, input, attempts, cancel_requested, created_at, "
     "updated_at, owner, dispatched_at) "
     "SELECT :id, :kind, 'queued', :input, 0, :cancel, :now, :now, :owner, "
-    "CASE WHEN load.running < :share THEN :now END FROM ("
-    " SELECT count(*) FILTER (WHERE status = 'queued') AS queued,"
-    " count(*) FILTER (WHERE dispatched_at IS NOT NULL AND study_id IS NULL) AS running"
-    " FROM jobs WHERE owner = :owner AND status IN ('queued', 'running')) AS load "
+    "CASE WHEN load.running < :share THEN :now END FROM (SELECT"
+    " (SELECT count(*) FROM (SELECT 1 FROM jobs WHERE owner = :owner AND status = 'queued'"
+    "  LIMIT :queue_limit) AS q) AS queued,"
+    " (SELECT count(*) FROM (SELECT 1 FROM jobs WHERE owner = :owner"
+    "  AND status IN ('queued', 'running') AND dispatched_at IS NOT NULL AND study_id IS NULL"
+    "  LIMIT :share) AS r) AS running) AS load "
     "WHERE load.queued < :queue_limit RETURNING dispatched_at"
 ).bindparams(bindparam("input", type_=JSONType), bindparam("now", type_=DateTime(timezone=True)),
              bindparam("cancel", type_=Boolean()))
