@@ -26,7 +26,7 @@ from services.platform import dispatch, jobs
 from services.platform.db import get_autocommit_engine, get_engine, session_scope
 from services.platform.errors import InputError
 from services.platform.idempotency import (IdempotencyKeyReused, created_by, forget,
-                                           remember, request_hash)
+                                           remember, request_hash, reused)
 from services.platform.keys import Principal
 from services.platform.materials import materials
 from services.platform.orm import FINAL_STATUSES
@@ -116,12 +116,17 @@ def _submit(settings: Settings, celery: Celery, owner: str, kind: str, job_input
             if idempotency_key:
                 remember(connection, owner, idempotency_key, digest, job.id)
             connection.commit()
-        except IntegrityError:  # another request with the key created its job first
-            connection.rollback()
-            return _read(settings, created_by(connection, owner, idempotency_key, digest),
-                         None), True
+        except IntegrityError:
+            if not idempotency_key:
+                raise
+            connection.rollback()  # another request with the key created its job first
+            try:
+                return _read(settings, created_by(connection, owner, idempotency_key, digest),
+                             None), True
+            except IdempotencyKeyReused as exc:
+                raise reused(exc) from None
         except IdempotencyKeyReused as exc:
-            raise HTTPException(422, str(exc)) from None
+            raise reused(exc) from None
     if job.dispatched_at is None:  # held: the dispatcher sends it when the key has room
         return job, False
     try:

@@ -24,7 +24,7 @@ from services.optimisation.study_summary import fronts_zip, summary_csv
 from services.platform import dispatch
 from services.platform.db import session_scope
 from services.platform.idempotency import (IdempotencyKeyReused, created_by, forget,
-                                           remember, request_hash)
+                                           remember, request_hash, reused)
 from services.platform.orm import FINAL_STATUSES
 from services.platform.queue import OPTIMISATION_STEP, send
 from services.platform.settings import Settings
@@ -115,11 +115,16 @@ def _submit(settings: Settings, celery: Celery, owner: str, body: StudyRequest,
             if idempotency_key:
                 remember(connection, owner, idempotency_key, digest, study_id)
             session.commit()
-        except IntegrityError:  # another request with the key created its study first
-            session.rollback()
-            return created_by(session.connection(), owner, idempotency_key, digest), True
+        except IntegrityError:
+            if not idempotency_key:
+                raise
+            session.rollback()  # another request with the key created its study first
+            try:
+                return created_by(session.connection(), owner, idempotency_key, digest), True
+            except IdempotencyKeyReused as exc:
+                raise reused(exc) from None
         except IdempotencyKeyReused as exc:
-            raise HTTPException(422, str(exc)) from None
+            raise reused(exc) from None
         try:
             for job_id in released:
                 send(celery, OPTIMISATION_STEP, job_id, 0)

@@ -15,6 +15,7 @@ import hashlib
 import orjson
 from sqlalchemy import Connection, delete, insert, select
 
+from services.platform.errors import InputError
 from services.platform.orm import IdempotencyKey, utcnow
 
 _keys = IdempotencyKey.__table__
@@ -27,6 +28,11 @@ class IdempotencyKeyReused(ValueError):
 def request_hash(path: str, body: dict) -> str:
     return hashlib.sha256(orjson.dumps({"path": path, "body": body},
                                        option=orjson.OPT_SORT_KEYS)).hexdigest()
+
+
+def reused(exc: IdempotencyKeyReused) -> InputError:
+    """The 422 of a key sent again with another request, naming the header."""
+    return InputError(str(exc), loc=("header", "Idempotency-Key"))
 
 
 def created_by(connection: Connection, owner: str, key: str, digest: str) -> str | None:

@@ -124,7 +124,8 @@ def test_the_same_idempotency_key_and_body_give_the_same_job(app, keys):
         assert again.headers["location"] == first.headers["location"]
         assert again.json()["id"] == first.json()["id"]
         assert again.headers["idempotent-replayed"] == "true"
-        assert other.status_code == 422 and "Idempotency-Key" in other.json()["detail"]
+        assert other.status_code == 422
+        assert other.json()["errors"][0]["field"] == "header.Idempotency-Key"
         assert bobs.json()["id"] != first.json()["id"]  # scoped per API key
         assert len(alice.get("/v1/sweeps").json()["items"]) == 1
 
