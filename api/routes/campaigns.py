@@ -13,8 +13,6 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource,
                            job_page, job_response, requested_wait, submit, wait_for,
                            within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
-from services.analyses.campaign import samples_csv
-from services.analyses.campaign_jobs import StoredRecords
 from services.analyses.campaign_progress import live_progress
 from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig, check_campaign_config
 from services.analyses.casualty import check_casualty_inputs, deployment_population
@@ -111,6 +109,11 @@ async def get_campaign(job_id: str, settings: SettingsDep, principal: PrincipalD
             responses={**NOT_DONE, 200: {"content": {"text/csv": {}}}})
 def get_samples_csv(job_id: str, settings: SettingsDep, session: SessionDep,
                     principal: PrincipalDep) -> Response:
+    # on demand: services.analyses.campaign imports the re-entry kernels, which the gateway
+    # does not load at start
+    from services.analyses.campaign import samples_csv
+    from services.analyses.campaign_jobs import StoredRecords
+
     job = existing_job(session, job_id, KIND_CAMPAIGN, principal.scope)
     if job.status != "completed":
         raise HTTPException(409, f"the {job.kind} is {job.status}; samples.csv exists once it "
