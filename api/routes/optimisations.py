@@ -9,11 +9,11 @@ from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource, LimitQuery,
                            PreferHeader, artifact, check_against_materials, evaluations,
                            existing_job, front, job_page, job_response, requested_wait, respond,
-                           submit, within_quota)
+                           scenario_checker, submit, within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.optimisation.job_input import KIND_OPTIMISATION, job_input
 from services.optimisation.results import generations
-from services.optimisation.scenario import Scenario, check_scenario
+from services.optimisation.scenario import Scenario
 from services.platform import jobs
 
 router = APIRouter(prefix="/v1/optimisations", tags=["optimisation"])
@@ -28,7 +28,7 @@ async def post_optimisation(body: Scenario, settings: SettingsDep, celery: Celer
                             principal: PrincipalDep, prefer: PreferHeader = None,
                             idempotency_key: IdempotencyHeader = None) -> Response:
     within_quota(settings, "evaluations", evaluations(body), "population x generations")
-    await check_against_materials(settings, check_scenario, body, principal)
+    await check_against_materials(settings, scenario_checker(settings), body, principal)
     job, replayed = await submit(settings, celery, principal, KIND_OPTIMISATION,
                                  job_input(body.model_dump(mode="json")), router.prefix,
                                  idempotency_key)

@@ -16,7 +16,8 @@ from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHeader,
                            check_against_materials, decode_cursor, encode_cursor, evaluations,
-                           page_links, requested_wait, within_quota)
+                           page_links, requested_wait, scenario_checker,
+                           within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.optimisation import study_jobs
 from services.optimisation.study import Cell, StudyRequest, check_cells, expand
@@ -163,7 +164,9 @@ async def post_study(body: StudyRequest, settings: SettingsDep, celery: CeleryDe
     for cell in cells:
         within_quota(settings, "evaluations", evaluations(cell.scenario),
                      f"cell {cell.index}'s population x generations")
-    await check_against_materials(settings, check_cells, cells, principal)
+    check = scenario_checker(settings)
+    await check_against_materials(settings, lambda cells, table: check_cells(cells, table, check),
+                                  cells, principal)
     study_id, replayed = await run_in_threadpool(_submit, settings, celery, principal.key_id,
                                                  body, cells, idempotency_key)
     return await _respond(settings, study_id, requested_wait(prefer, settings), created=True,

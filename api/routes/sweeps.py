@@ -9,12 +9,13 @@ from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource, LimitQuery,
                            PreferHeader, artifact, check_against_materials, front, job_page,
-                           requested_wait, respond, submit, within_quota)
+                           requested_wait, respond, scenario_checker, submit,
+                           within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.analyses.mission import MissionSweepRequest
 from services.analyses.runner import KIND_MISSION_SWEEP
 from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
-from services.optimisation.scenario import Scenario, check_scenario
+from services.optimisation.scenario import Scenario
 from services.platform.errors import register_union_tags
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
@@ -61,7 +62,8 @@ async def post_sweep(body: SweepRequest, settings: SettingsDep, celery: CeleryDe
                                  f"{settings.max_sweep_points} (setting DEMISURV_MAX_SWEEP_POINTS)")
     if isinstance(body, DesignSpaceSweepRequest):
         within_quota(settings, "evaluations", body.size, "the design-space sweep's points")
-        await check_against_materials(settings, check_scenario, body.scenario, principal)
+        await check_against_materials(settings, scenario_checker(settings), body.scenario,
+                                      principal)
         job, replayed = await submit(settings, celery, principal, KIND_DESIGN_SWEEP,
                                      job_input(body.scenario.model_dump(mode="json"),
                                                body.thickness_points), router.prefix,

@@ -4,16 +4,16 @@ dispatcher's ``jobs.dispatched_at``, and idempotency keys.
 Rows from before authentication belong to no key (owner ""): an admin key sees them. User
 materials move to ``user_materials``, keyed by (owner, name).
 
-Revision ID: 0008
-Revises: 0007
+Revision ID: 0009
+Revises: 0008
 Create Date: 2026-12-15
 """
 import sqlalchemy as sa
 from alembic import op
 from sqlalchemy.dialects import postgresql
 
-revision = "0008"
-down_revision = "0007"
+revision = "0009"
+down_revision = "0008"
 branch_labels = None
 depends_on = None
 
