@@ -409,6 +409,27 @@ def _open_only_on_loopback(host: str) -> None:
                         "`demisurv keys create NAME --admin`) to serve a network"])
 
 
+def cmd_purge(args: argparse.Namespace) -> int:
+    from services.platform import retention
+    from services.platform.db import session_scope
+    from services.platform.settings import get_settings
+
+    settings = get_settings()
+    days = args.days if args.days is not None else settings.retention_days
+    if days is None or days <= 0:
+        print("demisurv purge: give --days N (or set DEMISURV_RETENTION_DAYS)", file=sys.stderr)
+        return 2
+    before = retention.cutoff(days)
+    if args.dry_run:
+        with session_scope(settings) as session:
+            found = retention.expired(session, before)
+    else:
+        found, _ = retention.purge(settings, before, settings.purge_batch)
+    emit({"finished_before": before.isoformat(), "jobs": found.jobs, "studies": found.studies,
+          "deleted": not args.dry_run})
+    return 0
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     from services.embedded import run_embedded
     from services.platform.settings import get_settings
@@ -422,9 +443,11 @@ def cmd_api(args: argparse.Namespace) -> int:
 
     from services.platform.settings import get_settings
 
-    args.host = args.host or get_settings().api_host
+    settings = get_settings()
+    args.host = args.host or settings.api_host
     _open_only_on_loopback(args.host)
-    uvicorn.run("api.main:create_app", factory=True, host=args.host, port=args.port,
+    uvicorn.run("api.main:create_app", factory=True, host=args.host,
+                port=args.port or settings.api_port,
                 workers=args.workers, log_level=args.log_level, access_log=False)
     return 0
 
@@ -583,12 +606,16 @@ def build_parser() -> argparse.ArgumentParser:
     key_actions.add_parser("revoke", help="revoke the active key of that name").add_argument(
         "name")
     key_actions.add_parser("list", help="name, prefix, role, created, state")
+    p = add("purge", cmd_purge, "delete the jobs (and studies) finished more than N days ago, "
+            "with their artifacts and records")
+    p.add_argument("--days", type=float, help="default DEMISURV_RETENTION_DAYS")
+    p.add_argument("--dry-run", action="store_true", help="count them, delete nothing")
     p = add("run", cmd_run, "embedded mode: SQLite, filesystem broker, gateway and one worker")
-    p.add_argument("--host", default=None)
+    p.add_argument("--host", default=None, help="default DEMISURV_API_HOST (127.0.0.1)")
     p.add_argument("--port", type=int, default=None)
     p = add("api", cmd_api, "run the gateway (uvicorn)")
-    p.add_argument("--host", default=None, help="default: DEMISURV_API_HOST (127.0.0.1)")
-    p.add_argument("--port", type=int, default=8000)
+    p.add_argument("--host", default=None, help="default DEMISURV_API_HOST (127.0.0.1)")
+    p.add_argument("--port", type=int, default=None, help="default DEMISURV_API_PORT (8000)")
     p.add_argument("--workers", type=int, default=1)
     p.add_argument("--log-level", default="info")
     p = add("worker", cmd_worker, "run a Celery worker on some queues")

@@ -58,8 +58,7 @@ async def _respond(settings, job_id: str, wait_s: float, created: bool, scope: s
                    replayed: bool = False) -> Response:
     path = f"{router.prefix}/{job_id}"
     headers = {"Idempotent-Replayed": "true"} if replayed else {}
-    if wait_s > 0:
-        await wait_for(settings, job_id, wait_s)
+    if wait_s > 0 and await wait_for(settings, job_id, wait_s):
         headers["Preference-Applied"] = f"wait={wait_s:g}"
     job = await run_in_threadpool(_read, settings, job_id, scope)
     if job is None:

@@ -1,7 +1,5 @@
 from __future__ import annotations
 
-import asyncio
-import time
 from typing import Annotated, Any
 
 from celery import Celery
@@ -14,6 +12,7 @@ from sqlalchemy.exc import IntegrityError
 
 from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
+from api.job_events import job_events
 from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHeader,
                            check_against_materials, decode_cursor, encode_cursor, evaluations,
                            page_links, requested_wait, scenario_checker,
@@ -139,13 +138,18 @@ def _submit(settings: Settings, celery: Celery, owner: str, body: StudyRequest,
 
 async def _respond(settings: Settings, study_id: str, wait_s: float, created: bool,
                    scope: str | None, replayed: bool = False) -> Response:
-    deadline = time.monotonic() + wait_s
     view = await run_in_threadpool(_view, settings, study_id, scope)
-    while wait_s > 0 and view["status"] not in FINAL_STATUSES and time.monotonic() < deadline:
-        await asyncio.sleep(min(0.25, max(0.0, deadline - time.monotonic())))
-        view = await run_in_threadpool(_view, settings, study_id, scope)
+    applied = wait_s > 0
+    if applied and view["status"] not in FINAL_STATUSES:
+        # each cell that finishes notifies its study's id too (api.job_events)
+        async def is_final() -> bool:
+            nonlocal view
+            view = await run_in_threadpool(_view, settings, study_id, scope)
+            return view["status"] in FINAL_STATUSES
+
+        applied = await job_events(settings).wait(study_id, is_final, wait_s) is not None
     path = f"{router.prefix}/{study_id}"
-    headers = ({"Location": path} | ({"Preference-Applied": f"wait={wait_s:g}"} if wait_s else {})
+    headers = ({"Location": path} | ({"Preference-Applied": f"wait={wait_s:g}"} if applied else {})
                | ({"Idempotent-Replayed": "true"} if replayed else {}))
     final = view["status"] in FINAL_STATUSES
     return Response(_resource(view).model_dump_json(), media_type="application/json",

@@ -57,6 +57,7 @@ class Job(Base):
         Index("ix_jobs_created_at", "created_at"),
         Index("ix_jobs_owner_kind_created_at", "owner", "kind", "created_at"),
         Index("ix_jobs_owner_status", "owner", "status"),
+        Index("ix_jobs_finished_at", "finished_at"),  # the retention purge
     )
 
     id: Mapped[str] = mapped_column(String(36), primary_key=True, default=new_id)

@@ -25,6 +25,7 @@ EVALUATE_DEMISE = "demisurv.demise.evaluate_designs"
 EVALUATE_SURVIVABILITY = "demisurv.survivability.evaluate_designs"
 CAMPAIGN_STEP = "demisurv.orchestrator.campaign_step"
 CAMPAIGN_CHUNK = "demisurv.demise.campaign_chunk"
+PURGE = "demisurv.orchestrator.purge"
 
 #: Task name -> queue.
 TASKS = {
@@ -38,6 +39,7 @@ TASKS = {
     EVALUATE_SURVIVABILITY: "survivability",
     CAMPAIGN_STEP: "orchestrator",
     CAMPAIGN_CHUNK: "demise",
+    PURGE: "orchestrator",
 }
 #: Job kind -> the task that starts it and its arguments after the job id: what the gateway
 #: sends for a new job, and the fair-share dispatcher for a job it held back.
@@ -110,12 +112,23 @@ def celery_config(settings: Settings) -> dict:
         "enable_utc": True,
         # The reconciler (services.optimisation.reconcile), run by the beat embedded in the
         # orchestrator worker (`demisurv worker --beat`).
-        "beat_schedule": {"reconcile": {
-            "task": RECONCILE, "schedule": settings.reconcile_interval_s,
-            "options": {"queue": "orchestrator", "routing_key": "orchestrator",
-                        "expires": settings.reconcile_interval_s}}},
+        "beat_schedule": beat_schedule(settings),
         "beat_schedule_filename": str(settings.data_dir / "celerybeat-schedule"),
     }
+
+
+def beat_schedule(settings: Settings) -> dict:
+    """The reconciler, and with a retention period the purge of expired jobs
+    (services.platform.retention)."""
+    def entry(task: str, every_s: float) -> dict:
+        return {"task": task, "schedule": every_s,
+                "options": {"queue": "orchestrator", "routing_key": "orchestrator",
+                            "expires": every_s}}
+
+    schedule = {"reconcile": entry(RECONCILE, settings.reconcile_interval_s)}
+    if settings.retention_days is not None:
+        schedule["purge"] = entry(PURGE, settings.purge_interval_s)
+    return schedule
 
 
 def make_celery(settings: Settings) -> Celery:
@@ -152,3 +165,10 @@ def ping_broker(settings: Settings) -> None:
         connection.ensure_connection(max_retries=1, timeout=settings.broker_connect_timeout_s)
         if not settings.broker_url.startswith("filesystem"):
             connection.default_channel.client.ping()
+
+
+def consumed_queues(app: Celery, timeout_s: float) -> set[str]:
+    """The queues some worker consumes, as the workers answering a broadcast within
+    ``timeout_s`` say (``celery inspect active_queues``)."""
+    replies = app.control.inspect(timeout=timeout_s).active_queues() or {}
+    return {queue["name"] for queues in replies.values() for queue in queues}

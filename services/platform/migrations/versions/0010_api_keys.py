@@ -4,16 +4,16 @@ dispatcher's ``jobs.dispatched_at``, and idempotency keys.
 Rows from before authentication belong to no key (owner ""): an admin key sees them. User
 materials move to ``user_materials``, keyed by (owner, name).
 
-Revision ID: 0009
-Revises: 0008
+Revision ID: 0010
+Revises: 0009
 Create Date: 2026-12-15
 """
 import sqlalchemy as sa
 from alembic import op
 from sqlalchemy.dialects import postgresql
 
-revision = "0009"
-down_revision = "0008"
+revision = "0010"
+down_revision = "0009"
 branch_labels = None
 depends_on = None
 
