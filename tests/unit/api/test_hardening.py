@@ -72,6 +72,7 @@ def test_demisurv_api_binds_the_loopback_address_by_default(monkeypatch):
         assert cli.main(["api"]) == 0
         assert (calls[0]["host"], calls[0]["port"]) == ("127.0.0.1", 8000)
         monkeypatch.setenv("DEMISURV_API_HOST", "0.0.0.0")
+        monkeypatch.setenv("DEMISURV_AUTH", "true")  # an open service binds loopback only
         get_settings.cache_clear()
         assert cli.main(["api"]) == 0 and calls[1]["host"] == "0.0.0.0"
         assert cli.main(["api", "--host", "::1", "--port", "9"]) == 0
