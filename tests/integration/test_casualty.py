@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.integration.conftest import wait_until
+from tests.integration.conftest import DEMISURV, free_port, http_ok, spawn, wait_until
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = json.loads((ROOT / "examples/casualty/reference.json").read_text())
@@ -94,8 +94,17 @@ def test_casualty_assessment_with_prefer_wait_and_its_report_in_a_browser(stack,
     assert shot.stat().st_size > 50_000  # a rendered page, not a blank one
 
     # served by the gateway, under its Content-Security-Policy: the browser refuses nothing
-    served = chromium(tmp_path / "profile", "--enable-logging=stderr", "--v=0", "--dump-dom",
-                      f"{stack.base_url}{location}/report.html")
+    # (a browser sends no API key: a second gateway on the stack's database, open on loopback)
+    port = free_port()
+    api = spawn("api-open", [DEMISURV, "api", "--host", "127.0.0.1", "--port", str(port)],
+                stack.env | {"DEMISURV_AUTH": "false"}, tmp_path)
+    try:
+        wait_until(lambda: http_ok(f"http://127.0.0.1:{port}/healthz"), 60, "open gateway",
+                   [api])
+        served = chromium(tmp_path / "profile", "--enable-logging=stderr", "--v=0",
+                          "--dump-dom", f"http://127.0.0.1:{port}{location}/report.html")
+    finally:
+        api.stop()
     assert served.returncode == 0, served.stderr
     assert "Content Security Policy" not in served.stderr, served.stderr
     assert "<svg" in served.stdout and 'class="fragments"' in served.stdout
