@@ -1,5 +1,7 @@
 """Tasks: decode the job id, run the job through services, which persists it. A task retries
-only for transient errors (database or broker away); model errors are recorded on the job."""
+only for transient errors (database or broker away); model errors are recorded on the job.
+A task that may finish its job then lets the fair-share dispatcher send the next job its key
+has waiting (services.platform.dispatch)."""
 
 from __future__ import annotations
 
@@ -9,7 +11,7 @@ from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_RE
                                       compute_survivability, guarded, run_job)
 from services.analyses import campaign_jobs, reconcile as job_reconciler
 from services.optimisation import evaluation, orchestrator, reconcile as reconciler
-from services.platform import leases, queue, retention
+from services.platform import dispatch, leases, queue, retention
 from services.platform.db import session_scope
 from workers.celery_app import app, settings
 from workers.limits import time_limits
@@ -25,29 +27,38 @@ def _send(task_name: str, *args) -> None:
     queue.send(app, task_name, *args)
 
 
+def _release_after(job_id: str) -> None:
+    dispatch.release_after(settings, job_id, _send)
+
+
 @app.task(name=queue.MISSION_SWEEP, **ANALYSIS)
 def mission_sweep(job_id: str) -> None:
     run_job(settings, job_id, KIND_MISSION_SWEEP, compute_mission_sweep)
+    _release_after(job_id)
 
 
 @app.task(name=queue.REENTRY_ANALYSIS, **ANALYSIS)
 def reentry_analysis(job_id: str) -> None:
     run_job(settings, job_id, KIND_REENTRY, compute_reentry)
+    _release_after(job_id)
 
 
 @app.task(name=queue.CASUALTY_ASSESSMENT, **ANALYSIS)
 def casualty_assessment(job_id: str) -> None:
     run_job(settings, job_id, KIND_CASUALTY, compute_casualty)
+    _release_after(job_id)
 
 
 @app.task(name=queue.SURVIVABILITY_ANALYSIS, **ANALYSIS)
 def survivability_analysis(job_id: str) -> None:
     run_job(settings, job_id, KIND_SURVIVABILITY, compute_survivability)
+    _release_after(job_id)
 
 
 @app.task(name=queue.OPTIMISATION_STEP, **STEP)
 def optimisation_step(job_id: str, generation: int) -> None:
     guarded(settings, job_id, lambda: orchestrator.step(settings, job_id, generation, _send))
+    _release_after(job_id)
 
 
 def _evaluate(job_id: str, generation: int, half: str, chunk: int) -> None:
@@ -68,6 +79,7 @@ def evaluate_survivability(job_id: str, generation: int, half: str, chunk: int) 
 @app.task(name=queue.CAMPAIGN_STEP, **STEP)
 def campaign_step(job_id: str, wave: int) -> None:
     guarded(settings, job_id, lambda: campaign_jobs.step(settings, job_id, wave, _send))
+    _release_after(job_id)
 
 
 @app.task(name=queue.CAMPAIGN_CHUNK, **EVALUATION)
@@ -81,7 +93,8 @@ def reconcile() -> dict:
         survey = leases.survey(settings, session.connection())
     return (reconciler.reconcile(settings, _send, survey)
             | campaign_jobs.reconcile(settings, _send, survey)
-            | job_reconciler.reconcile(settings, _send, survey))
+            | job_reconciler.reconcile(settings, _send, survey)
+            | dispatch.reconcile(settings, _send))
 
 
 @app.task(name=queue.PURGE, **STEP)

@@ -26,7 +26,7 @@ import logging
 import math
 import time
 
-from sqlalchemy import and_, bindparam, case, func, insert, select, update
+from sqlalchemy import and_, bindparam, case, func, insert, or_, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
@@ -75,7 +75,7 @@ def campaign_of(session: Session, settings: Settings, job_id: str) -> C.Campaign
     def build() -> C.Campaign:
         job = session.get(Job, job_id)
         config = CampaignConfig.model_validate(job.input)
-        return C.prepare(config, material_database(session, settings),
+        return C.prepare(config, material_database(session, settings, job.owner),
                          deployment_population(settings), settings.max_campaign_samples)
 
     return _campaigns.get_or_build(job_id, build)
@@ -204,7 +204,9 @@ def reconcile(settings: Settings, send: Send, survey: leases.Survey) -> dict[str
     counts = {"campaign_chunks": 0, "campaign_steps": 0}
     with session_scope(settings, redoable=True) as session:
         active = session.scalars(select(Job).where(
-            Job.kind == KIND_CAMPAIGN, Job.status.in_(("queued", "running")))).all()
+            Job.kind == KIND_CAMPAIGN, Job.status.in_(("queued", "running")),
+            # a job the fair share holds is the dispatcher's (services.platform.dispatch)
+            or_(Job.status != "queued", Job.dispatched_at.is_not(None)))).all()
         for job in active:
             latest = session.scalars(select(CampaignWave).where(CampaignWave.job_id == job.id)
                                      .order_by(CampaignWave.wave.desc()).limit(1)).first()

@@ -39,6 +39,7 @@ def reconcile(settings: Settings, send: Send, survey: leases.Survey) -> dict[str
             .limit(BATCH)).all()
         queued = session.execute(select(*columns).where(
             Job.status == "queued", Job.kind.in_(TASK_OF),
+            Job.dispatched_at.is_not(None),  # else held by the fair share (platform.dispatch)
             Job.updated_at < now - timedelta(seconds=settings.reconcile_lost_s))
             .order_by(Job.updated_at).limit(BATCH)).all()
         for job in [*running, *queued]:

@@ -65,7 +65,7 @@ def _run(settings: Settings, job_id: str, kind: str, compute: Compute) -> None:
         job = session.get(Job, job_id)
         try:
             leases.inject_fault(settings, leases.job_unit(job_id, kind))  # test-only
-            table = material_database(session, settings)
+            table = material_database(session, settings, job.owner)
             outcome = compute(job.input, table, lambda p: jobs.set_progress(session, job_id, p),
                               settings)
         except TRANSIENT_ERRORS:

@@ -35,7 +35,10 @@ def reconcile(settings: Settings, send: Send, survey: leases.Survey) -> dict[str
         active = session.scalars(select(Job).outerjoin(Study, Study.id == Job.study_id).where(
             Job.kind.in_(KINDS),
             Job.status.in_(("queued", "running")),
-            or_(Job.study_id.is_(None), Job.study_cell < Study.released))).all()
+            or_(Job.study_id.is_(None), Job.study_cell < Study.released),
+            # a job the fair share holds is the dispatcher's (services.platform.dispatch)
+            or_(Job.status != "queued", Job.dispatched_at.is_not(None),
+                Job.study_id.is_not(None)))).all()
         for job in active:
             latest = session.scalars(select(OptimisationGeneration).where(
                 OptimisationGeneration.job_id == job.id)

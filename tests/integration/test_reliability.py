@@ -74,6 +74,7 @@ def private_stack(logdir: Path, **env_changes):
         "DEMISURV_EVALUATION_TASKS_PER_QUEUE": "6",
         "DEMISURV_RECONCILE_INTERVAL_S": "1",
         "DEMISURV_RECONCILE_STALE_S": "4",
+        "DEMISURV_AUTH": "false",  # open (the compose test container's environment has it on)
     } | env_changes
     env = {k: v for k, v in env.items() if v is not None}
     subprocess.run([DEMISURV, "migrate"], env=env, check=True, capture_output=True, timeout=120)
