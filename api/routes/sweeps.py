@@ -3,7 +3,7 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 from fastapi import APIRouter, Header, HTTPException, Response
-from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
+from pydantic import ConfigDict, Discriminator, Field, Tag
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials, front,
@@ -15,13 +15,14 @@ from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
 from services.optimisation.scenario import Scenario, check_scenario
 from services.platform.errors import register_union_tags
 from services.platform.queue import MISSION_SWEEP, OPTIMISATION_STEP
+from services.platform.input_model import InputModel
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
 register_union_tags("sweep:mission_sizing", "sweep:design_space")
 KINDS = (KIND_MISSION_SWEEP, KIND_DESIGN_SWEEP)
 
 
-class DesignSpaceSweepRequest(BaseModel):
+class DesignSpaceSweepRequest(InputModel):
     """Every material x shape x tank count of the scenario's design space, thickness on a
     uniform grid: the reference front (MODELS.md 7) and the trend plots."""
 

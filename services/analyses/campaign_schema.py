@@ -52,6 +52,7 @@ from models.materials import Material
 from services.analyses.reentry_schema import (InitialStateIn, OptionsIn, OrbitIn,
                                               ReentryConfig, check_reentry_config)
 from services.platform.errors import InputError, format_error
+from services.platform.input_model import InputModel, Text
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Distribution = Literal["normal", "truncated_normal", "uniform", "lognormal", "triangular"]
@@ -80,7 +81,7 @@ UNCERTAINTY_SET = "typical_uncontrolled"
 KIND_CAMPAIGN = "reentry_campaign"
 
 
-class UncertaintyIn(BaseModel):
+class UncertaintyIn(InputModel):
     """One uncertain input: a path and a distribution (module docstring)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -95,10 +96,10 @@ class UncertaintyIn(BaseModel):
     high: Finite | None = None
     mode: Finite | None = None
     median: Finite | None = None
-    source: str = Field("the request", description="where the range comes from")
+    source: Text = Field("the request", description="where the range comes from")
 
 
-class CorrelationIn(BaseModel):
+class CorrelationIn(InputModel):
     """Inputs sampled with a correlation (Gaussian copula: the matrix is that of their normal
     scores)."""
 

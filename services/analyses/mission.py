@@ -11,9 +11,10 @@ import math
 from dataclasses import fields
 from typing import Annotated, Any, Callable, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import ConfigDict, Field, field_validator
 
 from models.mission import MissionParameters, cube_side_m, mission_budget
+from services.platform.input_model import InputModel
 
 _DEFAULTS = MissionParameters()
 #: Altitude validity of the sizing model: below 200 km a circular orbit decays within days
@@ -24,7 +25,7 @@ Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
 
-class MissionConstants(BaseModel):
+class MissionConstants(InputModel):
     """Every constant of MODELS.md section 5, defaulted as there."""
 
     model_config = ConfigDict(extra="forbid")

@@ -32,18 +32,19 @@ import math
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from models.demise.coefficients import override_errors
 from models.demise.objects import Component, InitialState, Options
 from models.materials import Material
 from models.shapes import SHAPE_CODES, extents
 from services.platform.errors import InputError
+from services.platform.input_model import InputModel, Text
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
 
-class InitialStateIn(BaseModel):
+class InitialStateIn(InputModel):
     """Planet-relative initial state (MODELS.md 3.2; defaults: the reference scenario)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -92,7 +93,7 @@ def coefficient_errors(coefficients: Mapping[str, float], box: str,
 
 
 
-class OptionsIn(BaseModel):
+class OptionsIn(InputModel):
     """Event altitudes and integration settings (MODELS.md 3.2, 3.9)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -124,7 +125,7 @@ class OptionsIn(BaseModel):
                        coefficients=tuple(sorted(self.overrides().items())))
 
 
-class ObjectIn(BaseModel):
+class ObjectIn(InputModel):
     """One row of the configuration (MODELS.md 3.1). Dimensions in m, thickness in mm."""
 
     model_config = ConfigDict(extra="forbid")
@@ -163,7 +164,7 @@ class ObjectIn(BaseModel):
                          core_density_kg_m3=self.core_density_kg_m3 if honeycomb else None)
 
 
-class OrbitIn(BaseModel):
+class OrbitIn(InputModel):
     """The orbit the spacecraft re-enters from (its inclination sets where debris can land)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -171,7 +172,7 @@ class OrbitIn(BaseModel):
     inclination_deg: Annotated[float, Field(ge=0, le=180, allow_inf_nan=False)]
 
 
-class LatitudeDistributionIn(BaseModel):
+class LatitudeDistributionIn(InputModel):
     """A user-given impact latitude distribution (instead of the orbit's time per latitude)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -179,10 +180,10 @@ class LatitudeDistributionIn(BaseModel):
     latitude_deg: Annotated[list[Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)]],
                             Field(min_length=1)]
     weight: Annotated[list[Annotated[float, Field(ge=0, allow_inf_nan=False)]], Field(min_length=1)]
-    source: str = "the request"
+    source: Text = "the request"
 
 
-class ReentryConfig(BaseModel):
+class ReentryConfig(InputModel):
     """A destructive re-entry analysis: initial state, options and the object tree; the orbit,
     re-entry year, constellation flag and latitude distribution of its ground-risk block."""
 

@@ -19,15 +19,16 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from models.materials import Material
 from models.survivability.geometry import Component, components_overlap
 from models.survivability.penetration import ALPHA_MAX_DEG
 from services.platform.errors import InputError, register_union_tags
+from services.platform.input_model import InputModel, Text
 
 
-class _Model(BaseModel):
+class _Model(InputModel):
     model_config = ConfigDict(extra="forbid")
 
 
@@ -137,7 +138,7 @@ class UserCurve(_Model):
 class InclinationDistribution(_Model):
     inclination_deg: list[Annotated[float, Field(ge=0, le=180)]] = Field(min_length=1)
     weight: list[Annotated[float, Field(ge=0, allow_inf_nan=False)]] = Field(min_length=1)
-    source: str = Field("the request", description="where the distribution comes from, echoed in "
+    source: Text = Field("the request", description="where the distribution comes from, echoed in "
                                                    "the result's provenance")
 
     @model_validator(mode="after")

@@ -53,7 +53,7 @@ import math
 from collections.abc import Mapping
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from models.materials import Material
 from models.mission import cube_side_m, mission_budget
@@ -73,6 +73,7 @@ from services.analyses.survivability_schema import (
     check_survivability_request,
 )
 from services.platform.errors import InputError
+from services.platform.input_model import InputModel
 
 #: Bump when the evaluation of a design changes (model or formula): part of scenario_key, so
 #: cached designs of an older problem are not reused.
@@ -86,7 +87,7 @@ Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 
 
-class StrictModel(BaseModel):
+class StrictModel(InputModel):
     model_config = ConfigDict(extra="forbid")
 
 

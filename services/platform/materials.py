@@ -4,18 +4,19 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 from sqlalchemy import select
 from sqlalchemy.orm import Session
 
 from models.materials import Material, load_material_file, material_table
 from services.platform.orm import UserMaterial
 from services.platform.settings import Settings
+from services.platform.input_model import InputModel
 
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
 
-class MaterialIn(BaseModel):
+class MaterialIn(InputModel):
     """A material to add; SI units except strengths (MPa), as in models/data/materials.json."""
 
     model_config = ConfigDict(extra="forbid")
