@@ -5,6 +5,7 @@ from __future__ import annotations
 from fastapi import FastAPI
 
 from api import problems
+from api.request_rules import RequestRules
 from api.routes import (budgets, campaigns, casualty, health, materials, optimisations,
                         reentry, studies, survivability, sweeps)
 from services.platform.queue import make_celery
@@ -18,10 +19,14 @@ DESCRIPTION = (
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
-    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION)
-    app.state.settings = settings or get_settings()
+    settings = settings or get_settings()
+    # max_body_size: the streamed bytes of a body without Content-Length (see api.request_rules)
+    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION,
+                  max_body_size=settings.max_body_bytes)
+    app.state.settings = settings
     app.state.celery = make_celery(app.state.settings)  # a client: sends tasks by name
     problems.install(app)
+    app.add_middleware(RequestRules, max_body_bytes=settings.max_body_bytes)
     for module in (health, materials, budgets, sweeps, reentry, casualty, campaigns,
                    survivability, optimisations, studies):
         app.include_router(module.router)

@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, HTTPException, Response
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
@@ -15,9 +15,14 @@ router = APIRouter(prefix="/v1/survivability-analyses", tags=["survivability"])
 
 @router.post("", status_code=202, response_model=JobResource,
              summary="Run the survivability model on a configuration and environment",
-             responses={**PROBLEM_RESPONSES, 200: {"description": "done within Prefer: wait"}})
+             responses={**PROBLEM_RESPONSES, 200: {"description": "done within Prefer: wait"},
+                        413: {"description": "more components than the configured limit"}})
 async def post_survivability(body: SurvivabilityRequest, settings: SettingsDep,
                              celery: CeleryDep, prefer: PreferHeader = None) -> Response:
+    if len(body.components) > settings.max_components:
+        raise HTTPException(413, f"the configuration has {len(body.components)} components; the "
+                                 f"limit is {settings.max_components} (setting "
+                                 "DEMISURV_MAX_COMPONENTS)")
     await check_against_materials(settings, check_survivability_request, body)
     job = await submit(settings, celery, KIND_SURVIVABILITY, SURVIVABILITY_ANALYSIS, body.model_dump(mode="json"))
     return await respond(settings, job.id, KIND_SURVIVABILITY, f"{router.prefix}/{job.id}",

@@ -3,7 +3,7 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 from fastapi import APIRouter, Header, HTTPException, Response
-from pydantic import ConfigDict, Discriminator, Field, Tag
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials, front,
@@ -39,12 +39,23 @@ class DesignSpaceSweepRequest(InputModel):
                 * self.thickness_points)
 
 
+def _sweep_tag(value) -> str | None:
+    """The union member for ``value``: by its ``kind`` (default mission sizing); None for a
+    kind that names no member. A body that is not an object goes to the default member, whose
+    validation says it must be one."""
+    if isinstance(value, BaseModel):
+        return f"sweep:{value.kind}"
+    kind = (value.get("kind") if isinstance(value, dict) else None) or "mission_sizing"
+    return f"sweep:{kind}" if kind in ("mission_sizing", "design_space") else None
+
+
 SweepRequest = Annotated[
     Union[Annotated[MissionSweepRequest, Tag("sweep:mission_sizing")],
           Annotated[DesignSpaceSweepRequest, Tag("sweep:design_space")]],
     # tags distinct from any field name: pydantic puts them in error paths, which drop them
-    Discriminator(lambda v: "sweep:" + ((v.get("kind") if isinstance(v, dict) else v.kind)
-                                        or "mission_sizing")),
+    Discriminator(_sweep_tag, custom_error_type="sweep_kind",
+                  custom_error_message="kind must be 'mission_sizing' (the default) or "
+                                       "'design_space'"),
 ]
 
 

@@ -172,3 +172,43 @@ def components_overlap(a: Component, b: Component) -> bool:
         radial = delta - (delta @ a.axis) * a.axis
         return float(np.linalg.norm(radial)) < a.radius_m + b.radius_m
     return True
+
+
+def first_overlap(components: list[Component]) -> tuple[int, int] | None:
+    """The first pair ``(j, k)``, ``j < k``, of components that overlap (by ``k``, then
+    ``j``), or None.
+
+    Sort and sweep, in numpy: the bounding boxes (half-widths along the body axes) sorted by
+    their lower edge along the axis on which the centres spread most; the pairs whose boxes
+    overlap along it are the runs of that order up to each box's upper edge; of those, the
+    pairs whose boxes overlap along the other two axes too are candidates. A pair of spheres
+    overlaps when its centres are closer than the sum of the radii; any other candidate gets
+    the exact test of :func:`components_overlap`. O(n log n + pairs overlapping along the
+    sweep axis), not n^2 / 2 exact tests.
+    """
+    n = len(components)
+    if n < 2:
+        return None
+    half = np.array([[c.extent_along(axis) for axis in AXES] for c in components])
+    centre = np.array([c.centre for c in components], dtype=float)
+    low, high = centre - half, centre + half
+    sweep = int(np.argmax(centre.var(axis=0)))
+    order = np.argsort(low[:, sweep], kind="stable")
+    # boxes order[p + 1 : ends[p]] start before box order[p] ends (touching is no overlap)
+    ends = np.searchsorted(low[order, sweep], high[order, sweep], side="left")
+    counts = np.maximum(ends - np.arange(n) - 1, 0)
+    first = np.repeat(np.arange(n), counts)
+    offsets = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+    a, b = order[first], order[first + 1 + offsets]
+    boxes = np.all((low[a] < high[b]) & (low[b] < high[a]), axis=1)
+    j, k = np.minimum(a, b)[boxes], np.maximum(a, b)[boxes]
+    sphere = np.array([c.shape == "sphere" for c in components])
+    radius = np.array([c.radius_m for c in components])
+    spheres = sphere[j] & sphere[k]
+    close = np.linalg.norm(centre[k] - centre[j], axis=1) < radius[j] + radius[k]
+    keep = ~spheres | close
+    j, k, spheres = j[keep], k[keep], spheres[keep]
+    for pair in np.lexsort((j, k)):
+        if spheres[pair] or components_overlap(components[j[pair]], components[k[pair]]):
+            return int(j[pair]), int(k[pair])
+    return None

@@ -22,7 +22,7 @@ import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
 from models.materials import Material
-from models.survivability.geometry import Component, components_overlap
+from models.survivability.geometry import Component, first_overlap
 from models.survivability.penetration import ALPHA_MAX_DEG
 from services.platform.errors import InputError, register_union_tags
 from services.platform.input_model import InputModel, Text
@@ -188,9 +188,14 @@ class OptionsSpec(_Model):
     include_elements: bool = False
 
 
+#: The most components the schema allows; the gateway's limit (setting max_components) is
+#: at most this.
+MAX_COMPONENTS = 1000
+
+
 class SurvivabilityRequest(_Model):
     structure: StructureSpec
-    components: list[ComponentSpec] = []
+    components: Annotated[list[ComponentSpec], Field(max_length=MAX_COMPONENTS)] = []
     orbit: OrbitSpec
     mission_years: float = Field(gt=0, le=100)
     environment: EnvironmentSpec = EnvironmentSpec()
@@ -254,13 +259,16 @@ def check_survivability_request(req: SurvivabilityRequest, materials: dict[str, 
             if abs(float(c.centre @ n)) + c.extent_along(n) > size[axis] / 2 - depth + 1e-12:
                 raise InputError("component lies outside the structure (behind the wall)",
                                  loc=("components", k, "position_m"))
-    ids = [c.id for c in comps]
+    first_of_id: dict[str, int] = {}
     for k, c in enumerate(comps):
-        if ids.count(c.id) > 1:
-            raise InputError(f"duplicate component id {c.id!r}", loc=("components", k, "id"))
-        for kk in range(k):
-            if components_overlap(c, comps[kk]):
-                raise InputError(f"component overlaps components[{kk}]", loc=("components", k, "position_m"))
+        if first_of_id.setdefault(c.id, k) != k:
+            raise InputError(f"duplicate component id {c.id!r}",
+                             loc=("components", first_of_id[c.id], "id"))
+    overlap = first_overlap(comps)
+    if overlap is not None:
+        earlier, k = overlap
+        raise InputError(f"component overlaps components[{earlier}]",
+                         loc=("components", k, "position_m"))
     env = req.environment
     if env.model == "user":
         for name in ("year", "solar_flux_sfu", "flux_element_factor", "debris_inclination_distribution"):

@@ -28,6 +28,12 @@ class Settings(BaseSettings):
         7200, gt=0, description="Redis: a task not acknowledged within this time is redelivered; "
         "must exceed the longest task")
     broker_connect_timeout_s: float = Field(2.0, gt=0)
+    max_body_bytes: int = Field(1 << 20, gt=0, description="largest request body accepted "
+                                "(bytes); a larger one is refused with 413 before it is read")
+    max_components: int = Field(
+        100, gt=0, le=1000, description="most internal components a survivability "
+        "configuration may have (the model's memory and time grow with their number squared; "
+        "the schema allows at most 1000)")
     max_wait_s: float = Field(60.0, ge=0, description="upper bound of Prefer: wait=N")
     max_sweep_points: int = Field(20000, gt=0, description="largest mission-sizing sweep accepted")
     max_study_cells: int = Field(100, gt=0, description="most cells (optimisations) a study "
