@@ -30,4 +30,5 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (health, materials, budgets, sweeps, reentry, casualty, campaigns,
                    survivability, optimisations, studies):
         app.include_router(module.router)
+    app.add_middleware(problems.ErrorsAsProblems)  # added last: outermost of our middleware
     return app

@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import logging
+
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from services.platform.errors import InputError, format_error, format_loc, pydantic_errors
 
 PROBLEM = "application/problem+json"
+log = logging.getLogger(__name__)
 
 
 class FieldError(BaseModel):
@@ -59,14 +63,44 @@ def install(app: FastAPI) -> None:
                       " bytes (setting DEMISURV_MAX_BODY_BYTES)")
         return problem(exc.status_code, title, detail, headers=getattr(exc, "headers", None))
 
-    @app.exception_handler(Exception)
-    async def _unhandled(_request: Request, exc: Exception):
-        # a problem document, not a bare text: the connection stays open for the next request
-        return problem(500, "Internal server error", "the server failed; the error is logged")
-
 
 #: For route declarations: the problem document that each error status returns.
 PROBLEM_RESPONSES = {
     422: {"model": Problem, "description": "Invalid input (field path and rule)",
           "content": {PROBLEM: {}}},
 }
+
+
+class ErrorsAsProblems:
+    """An unhandled error becomes a 500 problem document, and goes no further.
+
+    Starlette's outermost middleware answers an unhandled error with a 500 too, but then raises
+    it again for the server to log, and uvicorn closes the connection of a request that raised:
+    a client's next request on it fails. This middleware, inside that one, logs the error and
+    ends the request normally. An error after the response has started is raised on (the
+    client cannot be told otherwise).
+    """
+
+    def __init__(self, app: ASGIApp) -> None:
+        self.app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = False
+
+        async def tracked(message: Message) -> None:
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, receive, tracked)
+        except Exception:
+            if started:
+                raise
+            log.exception("unhandled error in %s %s", scope["method"], scope["path"])
+            response = problem(500, "Internal server error",
+                               "the server failed on this request; the error is logged")
+            await response(scope, receive, send)
