@@ -20,9 +20,7 @@ DESCRIPTION = (
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
-    # max_body_size: the streamed bytes of a body without Content-Length (see api.request_rules)
-    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION,
-                  max_body_size=settings.max_body_bytes)
+    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION)
     app.state.settings = settings
     app.state.celery = make_celery(app.state.settings)  # a client: sends tasks by name
     problems.install(app)

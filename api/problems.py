@@ -54,14 +54,11 @@ def install(app: FastAPI) -> None:
         return validation_problem(exc.errors)
 
     @app.exception_handler(StarletteHTTPException)
-    async def _http(request: Request, exc: StarletteHTTPException):
+    async def _http(_request: Request, exc: StarletteHTTPException):
         title = {404: "Not found", 405: "Method not allowed", 409: "Conflict",
                  413: "Too large", 503: "Service unavailable"}.get(exc.status_code, "Error")
-        detail = str(exc.detail) if exc.detail else None
-        if exc.status_code == 413 and detail == "Content Too Large":  # the body-size limit's
-            detail = (f"the request body is larger than {request.app.state.settings.max_body_bytes}"
-                      " bytes (setting DEMISURV_MAX_BODY_BYTES)")
-        return problem(exc.status_code, title, detail, headers=getattr(exc, "headers", None))
+        return problem(exc.status_code, title, str(exc.detail) if exc.detail else None,
+                       headers=getattr(exc, "headers", None))
 
 
 #: For route declarations: the problem document that each error status returns.

@@ -6,15 +6,16 @@
 * JSON (``application/json`` or a ``+json`` type), else 415: every endpoint that takes a body
   reads JSON; without this FastAPI passes any other body on as bytes and the request fails
   validation with a 422 that does not say what is wrong;
-* no longer than ``max_body_bytes`` by its ``Content-Length``, else 413. A body without one
-  (chunked) is counted as it streams in by FastAPI's ``max_body_size`` (set to the same limit),
-  which stops reading as soon as the count passes it.
+* no longer than ``max_body_bytes`` by its ``Content-Length``, else 413; a body without one
+  (chunked) is counted as it streams in, and refused with 413 as soon as the count passes the
+  limit: the gateway never holds more than the limit of any body.
 """
 
 from __future__ import annotations
 
+from fastapi import HTTPException
 from starlette.datastructures import Headers
-from starlette.types import ASGIApp, Receive, Scope, Send
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from api.problems import problem
 
@@ -49,7 +50,23 @@ class RequestRules:
             if response is not None:
                 await response(scope, receive, send)
                 return
+            receive = self._counted(receive)
         await self.app(scope, receive, send)
+
+    def _counted(self, receive: Receive) -> Receive:
+        received = 0
+
+        async def counted() -> Message:
+            nonlocal received
+            message = await receive()
+            received += len(message.get("body", b""))
+            if received > self.max_body_bytes:
+                # raised in the route's reading of the body: FastAPI passes an HTTPException on
+                raise HTTPException(413, f"the request body is larger than {self.max_body_bytes}"
+                                         " bytes (setting DEMISURV_MAX_BODY_BYTES)")
+            return message
+
+        return counted
 
     def _refusal(self, path: str, headers: Headers, method: str):
         if "\x00" in path:
