@@ -57,6 +57,17 @@ class MissionBudget:
         return asdict(self) | {"total_m_s": self.total_m_s}
 
 
+#: Altitude (km) below which an orbit is re-entering: the orbit maintenance of section 5 must
+#: raise the orbit before it decays this far (the re-entry interface is about 120 km; the
+#: demise model's break-up default is 78 km).
+REENTRY_ALTITUDE_KM = 100.0
+
+
+class OrbitNotMaintainable(ValueError):
+    """Between two manoeuvres the orbit would decay into the atmosphere: the mission as given
+    cannot be flown, and the sizing of section 5 has no answer."""
+
+
 def circular_speed(radius_m: float, mu: float = MU_EARTH) -> float:
     return math.sqrt(mu / radius_m)
 
@@ -106,7 +117,9 @@ def mission_budget(spacecraft_mass_kg: float, cross_section_m2: float, altitude_
     """Delta-V budget, propellant mass and tankage volume of a circular SSO mission.
 
     The orbit inclination does not enter the formulas of section 5 (the mission is
-    sun-synchronous by assumption); it is carried by the caller for the record.
+    sun-synchronous by assumption); it is carried by the caller for the record. Raises
+    :class:`OrbitNotMaintainable` when the orbit would decay below
+    :data:`REENTRY_ALTITUDE_KM` between two manoeuvres.
     """
     a0 = R_EARTH + altitude_km * 1e3
     mu = MU_EARTH
@@ -125,6 +138,12 @@ def mission_budget(spacecraft_mass_kg: float, cross_section_m2: float, altitude_
         k = math.sqrt(2.0 * delta_t0 / abs(delta_tau))
         decay_per_manoeuvre = 2.0 * k * abs(delta_a)
         interval = 2.0 * k * period  # note: 2k orbital periods, not 2k |delta_tau|
+        if a0 - decay_per_manoeuvre < R_EARTH + REENTRY_ALTITUDE_KM * 1e3:
+            raise OrbitNotMaintainable(
+                f"the orbit decays by {decay_per_manoeuvre / 1e3:.4g} km between manoeuvres, "
+                f"below {REENTRY_ALTITUDE_KM:g} km from {altitude_km:g} km: the ballistic "
+                f"coefficient S C_D / m = {ballistic:.4g} m^2/kg is too large for this altitude "
+                "(or the ground-track tolerance too wide)")
         count = math.floor(t_mission / interval)
         dv_each = hohmann_delta_v(a0 - decay_per_manoeuvre, a0)
     else:  # no atmosphere to speak of: nothing to compensate

@@ -9,7 +9,7 @@ from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials, front,
                            requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
-from services.analyses.mission import MissionSweepRequest
+from services.analyses.mission import MissionSweepRequest, check_mission_sweep
 from services.analyses.runner import KIND_MISSION_SWEEP
 from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
 from services.optimisation.scenario import Scenario, check_scenario
@@ -74,6 +74,7 @@ async def post_sweep(body: SweepRequest, settings: SettingsDep, celery: CeleryDe
                            job_input(body.scenario.model_dump(mode="json"),
                                      body.thickness_points), 0)
     else:
+        check_mission_sweep(body)
         job = await submit(settings, celery, KIND_MISSION_SWEEP, MISSION_SWEEP,
                            body.model_dump(mode="json"))
     return await respond(settings, job.id, job.kind, f"/v1/sweeps/{job.id}",

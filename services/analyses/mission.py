@@ -11,9 +11,10 @@ import math
 from dataclasses import fields
 from typing import Annotated, Any, Callable, Literal
 
-from pydantic import ConfigDict, Field, field_validator
+from pydantic import ConfigDict, Field, ValidationError, field_validator
 
-from models.mission import MissionParameters, cube_side_m, mission_budget
+from models.mission import MissionParameters, OrbitNotMaintainable, cube_side_m, mission_budget
+from services.platform.errors import InputError
 from services.platform.input_model import InputModel
 
 _DEFAULTS = MissionParameters()
@@ -25,25 +26,46 @@ Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 
 
+def _bounded(low: float, high: float, unit: str):
+    """A float within the range where the sizing model is physical and its arithmetic finite
+    (a drag coefficient of 1e300 is neither)."""
+    return Annotated[float, Field(ge=low, le=high, description=f"{low:g} to {high:g} {unit}")]
+
+
+# The bounds of the spacecraft: a 0.1 kg chip-sat to a 1000 t station, 1 cm^2 to 1 ha.
+SpacecraftMass = _bounded(0.1, 1e6, "kg")
+CrossSection = _bounded(1e-4, 1e4, "m^2")
+Lifetime = Annotated[float, Field(gt=0, le=100, description="up to 100 years")]
+SpacecraftDensity = _bounded(1.0, 1e4, "kg/m^3")
+# ... and of the constants: drag coefficients of 2 to 4 are typical in free-molecular flow;
+# cold gas (about 60 s) to electric propulsion (thousands of s)
+DragCoefficient = _bounded(0.1, 10.0, "")
+SpecificImpulse = _bounded(10.0, 1e5, "s")
+GroundTrackTolerance = _bounded(1e-3, 1000.0, "km")
+InclinationDrift = _bounded(0.0, 10.0, "deg per year")
+PressurantFactor = _bounded(1.0, 10.0, "")
+PropellantDensity = _bounded(1.0, 3e4, "kg/m^3")
+StandardGravity = _bounded(1.0, 100.0, "m/s^2")
+
+
 class MissionConstants(InputModel):
-    """Every constant of MODELS.md section 5, defaulted as there."""
+    """Every constant of MODELS.md section 5, defaulted as there, within physical ranges."""
 
     model_config = ConfigDict(extra="forbid")
 
-    drag_coefficient: Positive = _DEFAULTS.drag_coefficient
-    specific_impulse_s: Positive = _DEFAULTS.specific_impulse_s
-    ground_track_tolerance_km: Positive = _DEFAULTS.ground_track_tolerance_km
-    inclination_drift_deg_per_year: NonNegative = _DEFAULTS.inclination_drift_deg_per_year
+    drag_coefficient: DragCoefficient = _DEFAULTS.drag_coefficient
+    specific_impulse_s: SpecificImpulse = _DEFAULTS.specific_impulse_s
+    ground_track_tolerance_km: GroundTrackTolerance = _DEFAULTS.ground_track_tolerance_km
+    inclination_drift_deg_per_year: InclinationDrift = _DEFAULTS.inclination_drift_deg_per_year
     injection_altitude_error_km: Annotated[float, Field(ge=0, lt=MIN_ALTITUDE_KM)] = \
         _DEFAULTS.injection_altitude_error_km
     injection_inclination_error_deg: Annotated[float, Field(ge=0, le=90)] = \
         _DEFAULTS.injection_inclination_error_deg
     disposal_altitude_km: Annotated[float, Field(ge=0, le=MAX_ALTITUDE_KM)] = \
         _DEFAULTS.disposal_altitude_km
-    pressurant_factor: Annotated[float, Field(ge=1, allow_inf_nan=False)] = \
-        _DEFAULTS.pressurant_factor
-    propellant_density_kg_m3: Positive = _DEFAULTS.propellant_density_kg_m3
-    standard_gravity_m_s2: Positive = _DEFAULTS.standard_gravity_m_s2
+    pressurant_factor: PressurantFactor = _DEFAULTS.pressurant_factor
+    propellant_density_kg_m3: PropellantDensity = _DEFAULTS.propellant_density_kg_m3
+    standard_gravity_m_s2: StandardGravity = _DEFAULTS.standard_gravity_m_s2
 
     def parameters(self) -> MissionParameters:
         return MissionParameters(**{f.name: getattr(self, f.name) for f in fields(MissionParameters)})
@@ -56,16 +78,24 @@ Inclination = Annotated[float, Field(ge=0, le=180, allow_inf_nan=False)]
 class MissionBudgetRequest(MissionConstants):
     """A circular sun-synchronous mission to size."""
 
-    spacecraft_mass_kg: Positive
-    cross_section_m2: Positive
+    spacecraft_mass_kg: SpacecraftMass
+    cross_section_m2: CrossSection
     altitude_km: Altitude
     inclination_deg: Inclination
-    lifetime_years: Positive
+    lifetime_years: Lifetime
+
+
+def mission_budget_of(request: MissionBudgetRequest):
+    """The budget of the request; InputError when its orbit cannot be maintained."""
+    try:
+        return mission_budget(request.spacecraft_mass_kg, request.cross_section_m2,
+                              request.altitude_km, request.lifetime_years, request.parameters())
+    except OrbitNotMaintainable as exc:
+        raise InputError(str(exc), loc=("cross_section_m2",)) from None
 
 
 def budget_response(request: MissionBudgetRequest) -> dict[str, Any]:
-    b = mission_budget(request.spacecraft_mass_kg, request.cross_section_m2, request.altitude_km,
-                       request.lifetime_years, request.parameters())
+    b = mission_budget_of(request)
     return {
         "delta_v_m_s": {"decay": b.decay_m_s, "inclination": b.inclination_m_s,
                         "injection": b.injection_m_s, "disposal": b.disposal_m_s,
@@ -104,12 +134,12 @@ class MissionSweepRequest(MissionConstants):
     """
 
     kind: Literal["mission_sizing"] = "mission_sizing"
-    spacecraft_mass_kg: Annotated[list[Positive], Field(min_length=1)]
-    lifetime_years: Annotated[list[Positive], Field(min_length=1)]
+    spacecraft_mass_kg: Annotated[list[SpacecraftMass], Field(min_length=1)]
+    lifetime_years: Annotated[list[Lifetime], Field(min_length=1)]
     altitude_km: Annotated[list[Altitude], Field(min_length=1)]
     inclination_deg: Inclination = 98.0
-    cross_section_m2: Positive | None = None
-    spacecraft_density_kg_m3: Positive = 100.0
+    cross_section_m2: CrossSection | None = None
+    spacecraft_density_kg_m3: SpacecraftDensity = 100.0
 
     _unique = field_validator("spacecraft_mass_kg", "lifetime_years", "altitude_km")(
         _non_empty_unique)
@@ -118,21 +148,42 @@ class MissionSweepRequest(MissionConstants):
     def size(self) -> int:
         return len(self.spacecraft_mass_kg) * len(self.lifetime_years) * len(self.altitude_km)
 
+    def point(self, mass_kg: float, years: float, altitude_km: float) -> MissionBudgetRequest:
+        area = self.cross_section_m2 or cube_side_m(mass_kg, self.spacecraft_density_kg_m3) ** 2
+        return MissionBudgetRequest(spacecraft_mass_kg=mass_kg, cross_section_m2=area,
+                                    altitude_km=altitude_km, inclination_deg=self.inclination_deg,
+                                    lifetime_years=years,
+                                    **self.model_dump(include=set(MissionConstants.model_fields)))
+
+
+def check_mission_sweep(request: MissionSweepRequest) -> None:
+    """InputError unless every point of the grid can be sized. The lightest spacecraft has the
+    largest area per mass (S / m, fixed S or the cube's m^(-1/3)), the one whose orbit decays
+    fastest: it is sized at each altitude (once per altitude, not per point)."""
+    lightest, shortest = min(request.spacecraft_mass_kg), min(request.lifetime_years)
+    for k, altitude in enumerate(request.altitude_km):
+        try:
+            mission_budget_of(request.point(lightest, shortest, altitude))
+        except InputError as exc:
+            raise InputError(f"at {lightest:g} kg: {exc.errors[0][1]}",
+                             loc=("altitude_km", k)) from None
+        except ValidationError as exc:  # the cube's area out of the budget's range
+            raise InputError(f"at {lightest:g} kg the cube model's cross-section is out of "
+                             f"range: {exc.errors()[0]['msg']}",
+                             loc=("spacecraft_density_kg_m3",)) from None
+
 
 def run_mission_sweep(request: MissionSweepRequest,
                       on_progress: Callable[[int, int], None] | None = None) -> dict[str, Any]:
     """Size every grid point; points ordered mass-major, then lifetime, then altitude."""
-    constants = request.model_dump(include=set(MissionConstants.model_fields))
     total = request.size
     step = max(1, total // 20)
     points = []
     grid = itertools.product(request.spacecraft_mass_kg, request.lifetime_years,
                              request.altitude_km)
     for index, (mass, years, altitude) in enumerate(grid, start=1):
-        area = request.cross_section_m2 or cube_side_m(mass, request.spacecraft_density_kg_m3) ** 2
-        one = MissionBudgetRequest(spacecraft_mass_kg=mass, cross_section_m2=area,
-                                   altitude_km=altitude, inclination_deg=request.inclination_deg,
-                                   lifetime_years=years, **constants)
+        one = request.point(mass, years, altitude)
+        area = one.cross_section_m2
         out = budget_response(one)
         points.append({"spacecraft_mass_kg": mass, "lifetime_years": years,
                        "altitude_km": altitude, "cross_section_m2": area,

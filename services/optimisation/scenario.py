@@ -56,7 +56,7 @@ from typing import Annotated, Literal
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from models.materials import Material
-from models.mission import cube_side_m, mission_budget
+from models.mission import OrbitNotMaintainable, cube_side_m, mission_budget
 from models.survivability.penetration import ALPHA_MAX_DEG, D_P_MAX_M
 from models.tanks import (K2_POLYGON, MAX_TANKS, SAFETY_FACTOR, SHAPES, layout_violation,
                           tank_outer_radius, tank_positions)
@@ -366,8 +366,11 @@ def _fit_errors(scenario: Scenario) -> list[tuple[tuple, str]]:
     side = sc.spacecraft.side_m
     half = side / 2 - sc.spacecraft.wall.thickness_mm / 1e3
     m = sc.mission
-    volume = mission_budget(sc.spacecraft.mass_kg, side * side, sc.orbit.altitude_km,
-                            m.lifetime_years, m.parameters()).tank_volume_m3
+    try:
+        volume = mission_budget(sc.spacecraft.mass_kg, side * side, sc.orbit.altitude_km,
+                                m.lifetime_years, m.parameters()).tank_volume_m3
+    except OrbitNotMaintainable as exc:
+        return [(("orbit", "altitude_km"), str(exc))]
     t = sc.design_space.thickness_mm.min / 1e3
     best = math.inf
     for n in range(sc.design_space.tanks.min, sc.design_space.tanks.max + 1):
