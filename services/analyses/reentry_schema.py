@@ -42,6 +42,12 @@ from services.platform.errors import InputError
 from services.platform.input_model import InputModel, Text
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Physical ranges of an object (the model's arithmetic is finite within them): 1 g to 1000 t,
+# 0.1 mm to 100 m, walls of 1 um to 1 m.
+Mass = Annotated[float, Field(ge=1e-3, le=1e6)]
+Dimension = Annotated[float, Field(ge=1e-4, le=100)]
+Thickness = Annotated[float, Field(ge=1e-3, le=1000)]
+Angle = Annotated[float, Field(ge=-360, le=360)]
 
 
 class InitialStateIn(InputModel):
@@ -52,8 +58,8 @@ class InitialStateIn(InputModel):
     altitude_km: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 120.0
     velocity_km_s: Annotated[float, Field(gt=0, le=20, allow_inf_nan=False)] = 7.3
     flight_path_angle_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
-    heading_deg: Finite = -8.0
-    longitude_deg: Finite = 0.0
+    heading_deg: Angle = -8.0
+    longitude_deg: Angle = 0.0
     latitude_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
 
     def to_model(self) -> InitialState:
@@ -98,8 +104,8 @@ class OptionsIn(InputModel):
 
     model_config = ConfigDict(extra="forbid")
 
-    breakup_altitude_km: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 78.0
-    solar_array_separation_altitude_km: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 95.0
+    breakup_altitude_km: Annotated[float, Field(gt=0, le=1000)] = 78.0
+    solar_array_separation_altitude_km: Annotated[float, Field(ge=0, le=1000)] = 95.0
     relative_tolerance: Annotated[float, Field(gt=0, le=1e-3)] = _OPT.relative_tolerance
     absolute_tolerance: Annotated[float, Field(gt=0, le=1e-2)] = _OPT.absolute_tolerance
     max_step_s: Annotated[float, Field(gt=0, le=1000)] = _OPT.max_step_s
@@ -134,23 +140,23 @@ class ObjectIn(InputModel):
     name: str = ""
     parent: int | None = None
     shape: Literal["sphere", "box", "cylinder", "flat_plate"]
-    mass_kg: Finite | None = None
-    length_m: Finite | None = None
-    radius_m: Finite | None = None
-    width_m: Finite | None = None
-    height_m: Finite | None = None
-    thickness_mm: Finite | None = None
-    quantity: Annotated[int, Field(ge=1)] = 1
+    mass_kg: Mass | None = None
+    length_m: Dimension | None = None
+    radius_m: Dimension | None = None
+    width_m: Dimension | None = None
+    height_m: Dimension | None = None
+    thickness_mm: Thickness | None = None
+    quantity: Annotated[int, Field(ge=1, le=10_000)] = 1
     material: str
     panel_type: Literal["single", "honeycomb"] | None = None
-    face_sheet_mm: Finite | None = Field(
+    face_sheet_mm: Thickness | None = Field(
         default=None, description="honeycomb flat plate: thickness of each of its two face "
                                   "sheets (its thickness_mm is the total)")
-    core_density_kg_m3: Finite | None = Field(
+    core_density_kg_m3: Annotated[float, Field(ge=1, le=1e4)] | None = Field(
         default=None, description="honeycomb flat plate: core density, core of the panel's "
                                   "material (default: models/data/demise_coefficients.json "
                                   "honeycomb.core_density_kg_m3)")
-    solar_array_area_m2: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+    solar_array_area_m2: Annotated[float, Field(ge=0, le=1e4)] = 0.0
 
     def to_component(self, material: Material) -> Component:
         """This row as a models.demise Component (SI: thickness in m), without its children."""
@@ -179,7 +185,7 @@ class LatitudeDistributionIn(InputModel):
 
     latitude_deg: Annotated[list[Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)]],
                             Field(min_length=1)]
-    weight: Annotated[list[Annotated[float, Field(ge=0, allow_inf_nan=False)]], Field(min_length=1)]
+    weight: Annotated[list[Annotated[float, Field(ge=0, le=1e9)]], Field(min_length=1)]
     source: Text = "the request"
 
 

@@ -9,6 +9,7 @@ retries), and stores the result and artifacts together (never half-written).
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field
 from typing import Callable, Mapping
 
@@ -54,6 +55,7 @@ def run_job(settings: Settings, job_id: str, compute: Compute) -> None:
             table = material_database(session, settings)
             outcome = compute(job.input, table, lambda p: jobs.set_progress(session, job_id, p),
                               settings)
+            check_finite(outcome.result)
         except TRANSIENT_ERRORS:
             raise
         except Exception as exc:  # deterministic: record why; a retry would fail the same way
@@ -63,6 +65,19 @@ def run_job(settings: Settings, job_id: str, compute: Compute) -> None:
             return
         jobs.complete_job(session, job_id, outcome.result, progress=outcome.progress,
                           artifacts=outcome.artifacts)
+
+
+def check_finite(result, path: str = "result") -> None:
+    """ValueError naming the first NaN or infinity in a result: a model's failure, which is
+    recorded as the job's reason instead of a result that looks computed."""
+    if isinstance(result, float) and not math.isfinite(result):
+        raise ValueError(f"the model returned {result} at {path}")
+    if isinstance(result, dict):
+        for key, value in result.items():
+            check_finite(value, f"{path}.{key}")
+    elif isinstance(result, (list, tuple)):
+        for k, value in enumerate(result):
+            check_finite(value, f"{path}[{k}]")
 
 
 def guarded(settings: Settings, job_id: str, work: Callable[[], None]) -> None:

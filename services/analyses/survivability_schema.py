@@ -88,17 +88,28 @@ BleRequest = Annotated[Union[TripleWallBle, DoubleWallBle, SingleWallBle], Field
 # demisurv survivability
 
 
+# Physical ranges of the geometry (the arithmetic of the model is finite within them): a
+# spacecraft up to 100 m across (the ISS's truss is 109 m), walls up to 0.5 m thick.
+Length = Annotated[float, Field(gt=0, le=100)]
+Coordinate = Annotated[float, Field(ge=-100, le=100)]
+WallThickness = Annotated[float, Field(gt=0, le=500)]
+#: A direction: any non-zero vector, normalised by the model.
+AxisComponent = Annotated[float, Field(ge=-1e3, le=1e3)]
+MIN_AXIS_LENGTH = 1e-6
+
+
 class WallSpec(_Model):
     type: Literal["single", "honeycomb"] = "single"
     material: str = "Al-6061-T6"
-    thickness_mm: float = Field(default=3.0, gt=0, description="single wall, or each face sheet")
-    core_depth_mm: float = Field(default=0.0, ge=0, description="honeycomb core depth")
+    thickness_mm: WallThickness = Field(default=3.0, description="single wall, or each face "
+                                                                 "sheet")
+    core_depth_mm: float = Field(default=0.0, ge=0, le=1000, description="honeycomb core depth")
 
 
 class StructureSpec(_Model):
     shape: Literal["cube", "box"] = "cube"
-    side_m: float | None = Field(default=None, gt=0)
-    size_m: tuple[float, float, float] | None = None
+    side_m: Length | None = None
+    size_m: tuple[Length, Length, Length] | None = None
     wall: WallSpec = WallSpec()
 
 
@@ -106,13 +117,15 @@ class ComponentSpec(_Model):
     id: str | None = None
     name: str = ""
     shape: Literal["sphere", "cylinder", "box"]
-    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    radius_m: float | None = Field(default=None, gt=0)
-    length_m: float | None = Field(default=None, gt=0)
-    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    size_m: tuple[float, float, float] | None = None
+    position_m: tuple[Coordinate, Coordinate, Coordinate] = (0.0, 0.0, 0.0)
+    radius_m: Length | None = None
+    length_m: Length | None = None
+    axis: tuple[AxisComponent, AxisComponent, AxisComponent] = Field(
+        (0.0, 0.0, 1.0), description=f"a cylinder's axis: any vector at least "
+                                     f"{MIN_AXIS_LENGTH:g} long")
+    size_m: tuple[Length, Length, Length] | None = None
     material: str
-    thickness_mm: float = Field(gt=0)
+    thickness_mm: WallThickness
 
 
 class OrbitSpec(_Model):
@@ -122,17 +135,17 @@ class OrbitSpec(_Model):
 
 class UserElement(_Model):
     population: str
-    azimuth_deg: float
+    azimuth_deg: float = Field(ge=-360, le=360)
     elevation_deg: float = Field(ge=-90, le=90)
-    speed_km_s: float = Field(gt=0)
-    flux_m2_yr: float = Field(ge=0)
-    diameter_mm: float = Field(default=0.0, ge=0)
-    density_g_cm3: float | None = Field(default=None, gt=0)
+    speed_km_s: float = Field(gt=0, le=100, description="meteoroids reach 72 km/s")
+    flux_m2_yr: float = Field(ge=0, le=1e9)
+    diameter_mm: float = Field(default=0.0, ge=0, le=1e4)
+    density_g_cm3: float | None = Field(default=None, gt=0, le=30)
 
 
 class UserCurve(_Model):
-    diameter_mm: list[float]
-    flux_m2_yr: list[float]
+    diameter_mm: list[Annotated[float, Field(gt=0, le=1e4)]]
+    flux_m2_yr: list[Annotated[float, Field(ge=0, le=1e9)]]
 
 
 class InclinationDistribution(_Model):
@@ -182,7 +195,7 @@ class OptionsSpec(_Model):
     pnp: PnpForm = Field("product", description="MODELS.md 4.5: 'product' prod_k (1 - P_p,k), "
                                                 "or the paper's 'paper_sum' 1 - sum_k P_p,k "
                                                 "(clipped at 0 and flagged)")
-    d_p_max_mm: float = Field(default=10.0, gt=0)
+    d_p_max_mm: float = Field(default=10.0, gt=0, le=1e4)
     alpha_max_deg: float = Field(default=ALPHA_MAX_DEG, gt=0, lt=90)
     cf_ball_method: Literal["circle", "polygon"] = "polygon"
     include_elements: bool = False
@@ -233,8 +246,9 @@ def model_components(req: SurvivabilityRequest, materials) -> list[Component]:
             raise InputError("a cylinder needs length_m", loc=loc + ("length_m",))
         if c.shape == "box" and c.size_m is None:
             raise InputError("a box needs size_m", loc=loc + ("size_m",))
-        if c.shape == "cylinder" and np.linalg.norm(c.axis) == 0:
-            raise InputError("axis must not be zero", loc=loc + ("axis",))
+        if c.shape == "cylinder" and np.linalg.norm(c.axis) < MIN_AXIS_LENGTH:
+            raise InputError(f"axis must be at least {MIN_AXIS_LENGTH:g} long (a direction)",
+                             loc=loc + ("axis",))
         out.append(Component(c.id or str(k), c.name or f"component {k}", c.shape, c.position_m, mat,
                              c.thickness_mm / 1e3, radius_m=c.radius_m or 0.0, length_m=c.length_m or 0.0,
                              axis=c.axis if c.shape == "cylinder" else None, size_m=c.size_m))

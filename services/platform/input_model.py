@@ -2,7 +2,8 @@
 
 * unknown fields are refused (``extra="forbid"``);
 * numbers and booleans are strict: ``"4085"`` or ``true`` for a number, ``1`` or ``"yes"``
-  for a boolean, ``2.5`` for an integer are refused, not coerced;
+  for a boolean, ``2.5`` for an integer are refused, not coerced (``2.0`` is the integer 2, as
+  in JSON Schema);
 * every float is finite (NaN and Infinity, which Python's JSON parser accepts as tokens, are
   refused);
 * every string is at most :data:`MAX_STRING_LENGTH` characters (unless its field says
@@ -44,6 +45,10 @@ def _storable(value: Any) -> Any:
     return value
 
 
+def _integral(value: Any) -> Any:
+    return int(value) if type(value) is float and value.is_integer() else value
+
+
 def _harden(node: Any) -> None:
     """Make the number schemas strict and finite and bound strings and collections, in place,
     everywhere under ``node`` (a pydantic-core schema)."""
@@ -61,6 +66,10 @@ def _harden(node: Any) -> None:
         node["strict"] = True
     if kind == "float":
         node["allow_inf_nan"] = False
+    if kind == "int" and not node.get("metadata", {}).get("demisurv_hardened"):
+        inner = dict(node, metadata={**node.get("metadata", {}), "demisurv_hardened": True})
+        node.clear()
+        node.update(core_schema.no_info_before_validator_function(_integral, inner))
     if kind in ("list", "dict", "set", "frozenset"):
         node.setdefault("max_length", MAX_ITEMS)
     if kind == "dict" and node.get("keys_schema", {}).get("type") == "function-before":

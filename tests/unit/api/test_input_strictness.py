@@ -39,6 +39,12 @@ def test_a_string_boolean_or_fraction_for_an_integer_is_refused(client, value):
     assert "valid integer" in fields_of(response)["optimiser.seed"]
 
 
+def test_an_integral_float_is_an_integer_as_in_json_schema(client):
+    response = client.post("/v1/optimisations", json={"optimiser": {"seed": 7.0}})
+    assert response.status_code == 202
+    assert response.json()["input"]["scenario"]["optimiser"]["seed"] == 7
+
+
 def test_a_number_for_a_boolean_is_refused(client):
     body = SURVIVABILITY | {"environment": {"debris": 1}}
     assert "valid boolean" in fields_of(client.post("/v1/survivability-analyses", json=body))[

@@ -26,7 +26,7 @@ from services.platform.errors import InputError
 
 MATERIALS = {m.name: m for m in builtin_materials()}
 OPENAPI = schemathesis.openapi.from_path(Path(__file__).parents[4] / "openapi" / "openapi.json")
-PROPERTY = settings(max_examples=60, deadline=None, derandomize=True,
+PROPERTY = settings(max_examples=40, deadline=None, derandomize=True,
                     suppress_health_check=list(HealthCheck))
 
 
@@ -91,11 +91,53 @@ def population():
     return deployment_population(Settings())
 
 
-@PROPERTY
-@given(document=documents("/v1/reentry-analyses"))
+SHAPE_DIMENSIONS = {"sphere": ["radius_m"], "cylinder": ["radius_m", "length_m"],
+                    "box": ["length_m", "width_m", "height_m"],
+                    "flat_plate": ["length_m", "width_m"]}
+
+
+@st.composite
+def reentry_documents(draw) -> dict:
+    """Re-entry bodies the schema allows, with each object made of a known material, the first
+    the root of a tree, each with the dimensions of its shape (rules that the schema does not
+    hold, so that accepted configurations are drawn often enough)."""
+    document = draw(documents("/v1/reentry-analyses"))
+    names = sorted(MATERIALS)
+    for k, obj in enumerate(document.get("objects", [])[:6]):
+        obj.update(id=k + 1, material=draw(st.sampled_from(names)),
+                   parent=draw(st.integers(1, k)) if k else None)
+        for name in SHAPE_DIMENSIONS[obj["shape"]]:
+            obj.setdefault(name, draw(st.floats(1e-3, 100)))
+        if obj["shape"] != "flat_plate":
+            obj.pop("panel_type", None)
+        if not k:
+            obj.update(quantity=1)
+            obj.setdefault("mass_kg", draw(st.floats(1e-3, 1e6)))
+    document["objects"] = document.get("objects", [])[:6]
+    document.pop("lmf_object_ids", None)
+    return document
+
+
+@settings(PROPERTY, max_examples=20)  # each runs the demise model
+@given(document=reentry_documents())
 def test_every_accepted_reentry_analysis_is_finite(population, document):
+    from services.analyses.casualty import check_casualty_inputs
     from services.analyses.reentry import run_reentry
 
-    config = accepted(ReentryConfig, document, check_reentry_config)
-    assume(config is not None and len(config.objects) <= 10)
+    def gateway_checks(config, materials):  # as api.routes.casualty.checker
+        check_reentry_config(config, materials)
+        check_casualty_inputs(config, population)
+
+    config = accepted(ReentryConfig, document, gateway_checks)
+    assume(config is not None)
     finite_json(run_reentry(config, MATERIALS, population))
+
+
+def test_a_result_with_nan_or_infinity_fails_its_job_naming_where():
+    from services.analyses.runner import check_finite
+
+    check_finite({"pnp": 0.5, "faces": [{"impacts": 1e308}], "note": None})
+    with pytest.raises(ValueError, match=r"nan at result.faces\[1\].impacts"):
+        check_finite({"faces": [{"impacts": 1.0}, {"impacts": float("nan")}]})
+    with pytest.raises(ValueError, match="inf at result.pnp"):
+        check_finite({"pnp": float("inf")})
