@@ -15,7 +15,7 @@ from typing import Annotated, Any
 from celery import Celery
 from fastapi import Header, HTTPException, Response
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
@@ -50,6 +50,40 @@ class JobResource(BaseModel):
     result: dict | None = None
     error: JobError | None = None
     links: dict[str, str]
+
+
+class FrontDesign(BaseModel):
+    """One design of a Pareto front: its variables, its objectives and derived metrics
+    (MODELS.md 6.4; the CSV's columns), and further figures of the evaluation."""
+
+    model_config = ConfigDict(extra="allow")
+
+    material: str
+    tanks: int
+    thickness_mm: float
+    shape: str
+    liquid_mass_fraction: float
+    probability_of_no_penetration: float
+    tank_mass_kg: float | None = None
+    propellant_mass_kg: float | None = None
+    mass_ratio: float | None = None
+    max_pressure_mpa: float | None = None
+    impact_energy_j: float | None = None
+    casualty_area_m2: float | None = None
+    casualty_expectation: float | None = None
+
+
+class Front(BaseModel):
+    """A completed optimisation's or design-space sweep's front, by increasing LMF."""
+
+    front: list[FrontDesign]
+    hypervolume: float
+
+
+#: ``responses`` of a route that answers JSON (``model``) or CSV with ``Accept: text/csv``.
+def json_or_csv(model: type[BaseModel]) -> dict:
+    return {200: {"model": model, "content": {"text/csv": {}},
+                  "description": "JSON, or CSV with Accept: text/csv"}}
 
 
 def requested_wait(prefer: str | None, settings: Settings) -> float:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import FastAPI
 
-from api import problems
+from api import openapi_document, problems
 from api.request_rules import RequestRules
 from api.routes import (budgets, campaigns, casualty, health, materials, optimisations,
                         reentry, studies, survivability, sweeps)
@@ -20,7 +20,8 @@ DESCRIPTION = (
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
-    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION)
+    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION,
+                  generate_unique_id_function=openapi_document.operation_id)
     app.state.settings = settings
     app.state.celery = make_celery(app.state.settings)  # a client: sends tasks by name
     problems.install(app)
@@ -28,5 +29,6 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     for module in (health, materials, budgets, sweeps, reentry, casualty, campaigns,
                    survivability, optimisations, studies):
         app.include_router(module.router)
+    openapi_document.install(app)
     app.add_middleware(problems.ErrorsAsProblems)  # added last: outermost of our middleware
     return app

@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
+from pydantic import BaseModel, ConfigDict
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
@@ -50,8 +51,16 @@ def get_report_html(job_id: str, session: SessionDep) -> Response:
     return artifact(session, job_id, KIND_CASUALTY, "report.html")
 
 
+class CasualtyReport(BaseModel):
+    """The assessment document (``report.json``): casualty expectation, fragments, the verdict
+    per rule, assumptions and versions."""
+
+    model_config = ConfigDict(extra="allow")
+
+
 @router.get("/{job_id}/report.json",
             summary="The assessment of the report, as JSON",
-            responses={404: {"description": "unknown id"}, 409: {"description": "not completed"}})
+            responses={404: {"description": "unknown id"}, 409: {"description": "not completed"},
+                       200: {"model": CasualtyReport}})
 def get_report_json(job_id: str, session: SessionDep) -> Response:
     return completed_result(session, job_id, KIND_CASUALTY)

@@ -3,10 +3,12 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Header, HTTPException, Response
+from pydantic import BaseModel
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials,
-                           existing_job, front, job_response, requested_wait, respond, submit)
+from api.jobs_http import (Front, JobResource, PreferHeader, artifact, check_against_materials,
+                           existing_job, front, job_response, json_or_csv, requested_wait,
+                           respond, submit)
 from api.problems import PROBLEM_RESPONSES
 from services.optimisation.job_input import KIND_OPTIMISATION, job_input
 from services.optimisation.results import generations
@@ -40,7 +42,7 @@ async def get_optimisation(job_id: str, settings: SettingsDep,
 
 
 @router.get("/{job_id}/front", summary="The Pareto front (JSON, or CSV with Accept: text/csv)",
-            responses={**NOT_DONE, 200: {"content": {"application/json": {}, "text/csv": {}}}})
+            responses={**NOT_DONE, **json_or_csv(Front)})
 def get_front(job_id: str, session: SessionDep,
               accept: Annotated[str | None, Header()] = None) -> Response:
     return front(session, job_id, KIND_OPTIMISATION, accept)
@@ -58,10 +60,27 @@ def get_front_svg(job_id: str, session: SessionDep) -> Response:
     return artifact(session, job_id, KIND_OPTIMISATION, "front.svg")
 
 
+class Generation(BaseModel):
+    """One generation of an optimisation: its status, hypervolume, counts and population (each
+    design with its objectives and constraint violation)."""
+
+    generation: int
+    status: str
+    hypervolume: float | None = None
+    stats: dict | None = None
+    created_at: str
+    evaluated_at: str | None = None
+    population: list[dict]
+
+
+class Generations(BaseModel):
+    generations: list[Generation]
+
+
 @router.get("/{job_id}/generations",
             summary="History: per generation, the population and its hypervolume",
             responses={404: {"description": "unknown id"}})
-def get_generations(job_id: str, session: SessionDep) -> dict:
+def get_generations(job_id: str, session: SessionDep) -> Generations:
     return {"generations": generations(session, existing_job(session, job_id, KIND_OPTIMISATION))}
 
 

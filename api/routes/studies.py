@@ -7,11 +7,11 @@ from typing import Annotated, Any
 from celery import Celery
 from fastapi import APIRouter, Header, HTTPException, Response
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict
 from starlette.concurrency import run_in_threadpool
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import PreferHeader, check_against_materials, requested_wait
+from api.jobs_http import PreferHeader, check_against_materials, json_or_csv, requested_wait
 from api.problems import PROBLEM_RESPONSES
 from services.optimisation import study_jobs
 from services.optimisation.study import Cell, StudyRequest, check_cells, expand
@@ -130,11 +130,17 @@ def _finished_study(session, study_id: str):
     return study
 
 
+class StudySummaryRow(BaseModel):
+    """One cell of a study's summary: its axes' values and its front's figures."""
+
+    model_config = ConfigDict(extra="allow")
+
+
 @router.get("/{study_id}/summary",
             summary="Per cell: the front's objective ranges, demisability gap, composition, "
                     "mass ratios, designs below 15 J, hypervolume (JSON, or CSV with Accept: "
                     "text/csv)",
-            responses={**NOT_DONE, 200: {"content": {"application/json": {}, "text/csv": {}}}})
+            responses={**NOT_DONE, **json_or_csv(list[StudySummaryRow])})
 def get_summary(study_id: str, session: SessionDep,
                 accept: Annotated[str | None, Header()] = None) -> Response:
     rows, _, axes = study_jobs.study_results(session, _finished_study(session, study_id))

@@ -6,8 +6,8 @@ from fastapi import APIRouter, Header, HTTPException, Response
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import (JobResource, PreferHeader, artifact, check_against_materials, front,
-                           requested_wait, respond, submit)
+from api.jobs_http import (Front, JobResource, PreferHeader, artifact, check_against_materials,
+                           front, json_or_csv, requested_wait, respond, submit)
 from api.problems import PROBLEM_RESPONSES
 from services.analyses.mission import MissionSweepRequest, check_mission_sweep
 from services.analyses.runner import KIND_MISSION_SWEEP
@@ -90,7 +90,8 @@ async def get_sweep(job_id: str, settings: SettingsDep, prefer: PreferHeader = N
 
 
 @router.get("/{job_id}/front", summary="Design-space sweep: the reference front (JSON or CSV)",
-            responses={404: {"description": "unknown id"}, 409: {"description": "not done"}})
+            responses={404: {"description": "unknown id"}, 409: {"description": "not done"},
+                       **json_or_csv(Front)})
 def get_sweep_front(job_id: str, session: SessionDep,
                     accept: Annotated[str | None, Header()] = None) -> Response:
     return front(session, job_id, KIND_DESIGN_SWEEP, accept)

@@ -11,7 +11,7 @@ import math
 from dataclasses import fields
 from typing import Annotated, Any, Callable, Literal
 
-from pydantic import ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from models.mission import MissionParameters, OrbitNotMaintainable, cube_side_m, mission_budget
 from services.platform.errors import InputError
@@ -92,6 +92,40 @@ def mission_budget_of(request: MissionBudgetRequest):
                               request.altitude_km, request.lifetime_years, request.parameters())
     except OrbitNotMaintainable as exc:
         raise InputError(str(exc), loc=("cross_section_m2",)) from None
+
+
+class DeltaV(BaseModel):
+    """The delta-V budget's terms (m/s, MODELS.md 5)."""
+
+    decay: float
+    inclination: float
+    injection: float
+    disposal: float
+    total: float
+
+
+class BudgetDetails(BaseModel):
+    """Intermediate figures, for checking the budget by hand (None: infinite, e.g. no drag)."""
+
+    atmospheric_density_kg_m3: float
+    orbital_period_s: float
+    orbital_speed_m_s: float
+    decay_per_orbit_m: float
+    orbits_to_ground_track_tolerance: float | None
+    manoeuvre_interval_days: float | None
+    manoeuvre_count: int
+    decay_delta_v_per_manoeuvre_m_s: float
+
+
+class MissionBudget(BaseModel):
+    """``POST /v1/mission-budgets``: the delta-V budget, propellant mass and tank volume, with
+    the inputs and their defaults."""
+
+    delta_v_m_s: DeltaV
+    propellant_mass_kg: float
+    tank_volume_m3: float
+    details: BudgetDetails
+    inputs: MissionBudgetRequest
 
 
 def budget_response(request: MissionBudgetRequest) -> dict[str, Any]:

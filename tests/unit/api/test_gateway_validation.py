@@ -20,8 +20,8 @@ def test_budget_returns_every_delta_v_term_and_the_inputs_with_defaults(client):
 
 
 @pytest.mark.parametrize("field, value, rule", [
-    ("spacecraft_mass_kg", -1, "greater than 0"),
-    ("cross_section_m2", 0, "greater than 0"),
+    ("spacecraft_mass_kg", -1, "greater than or equal to 0.1"),
+    ("cross_section_m2", 0, "greater than or equal to 0.0001"),
     ("lifetime_years", 0, "greater than 0"),
     ("altitude_km", 150, "greater than or equal to 200"),
     ("altitude_km", 2500, "less than or equal to 2000"),

@@ -1,0 +1,88 @@
+"""What the generated OpenAPI document needs beyond FastAPI's defaults, for generated clients:
+
+* every operation a short, stable ``operationId`` made from its method and path
+  (``POST /v1/optimisations`` -> ``createOptimisation``, ``GET /v1/optimisations/{job_id}/front.png``
+  -> ``getOptimisationFrontPng``) instead of FastAPI's ``post_optimisation_v1_optimisations_post``;
+* every non-JSON response (PNG, SVG, CSV, HTML, ZIP) a ``format: binary`` string schema, so
+  that a client returns its bytes instead of dropping it;
+* the ``200`` of a job POST (done within ``Prefer: wait``) the same job resource as its ``202``;
+* a problem response (``application/problem+json``) the schema of its model, in place of the
+  ``application/json`` that FastAPI declares for a response model.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from fastapi import FastAPI
+from fastapi.routing import APIRoute
+
+_VERBS = {"POST": "create", "GET": "get", "DELETE": "cancel", "PUT": "replace", "PATCH": "update"}
+#: Operations whose verb is not the rule's: a computation that creates no resource.
+_OVERRIDES = {("POST", "/v1/mission-budgets"): "computeMissionBudget"}
+BINARY = {"type": "string", "format": "binary"}
+JSON, PROBLEM = "application/json", "application/problem+json"
+
+
+def _camel(words: list[str]) -> str:
+    return "".join(w[:1].upper() + w[1:] for w in words if w)
+
+
+def _singular(word: str) -> str:
+    if word.endswith("ses"):  # analyses
+        return word[:-3] + "sis"
+    if word.endswith("ies"):  # studies
+        return word[:-3] + "y"
+    return word[:-1] if word.endswith("s") else word
+
+
+def operation_id(route: APIRoute) -> str:
+    """``<verb><Resource><Sub-resource>`` in camel case, from the route's method and path."""
+    method = sorted(route.methods)[0]
+    if (method, route.path) in _OVERRIDES:
+        return _OVERRIDES[(method, route.path)]
+    parts = [p for p in route.path.split("/") if p and p != "v1"]
+    collection, rest = parts[0], parts[1:]
+    item = bool(rest) and rest[0].startswith("{")
+    if item:
+        rest = rest[1:]
+    words = re.split(r"[-_.]", collection)
+    if not item and not rest and method == "GET":
+        return "list" + _camel(words) if collection.endswith("s") else collection  # healthz
+    if item or method == "POST":
+        words = words[:-1] + [_singular(words[-1])]
+    for part in rest:
+        if part.startswith("{") and part.endswith("}"):  # plots/{name}: one plot
+            words[-1] = _singular(words[-1])
+        else:
+            words += re.split(r"[-_.]", re.sub(r"[{}]", "", part))
+    return _VERBS[method] + _camel(words)
+
+
+def _finish(document: dict[str, Any]) -> None:
+    for operations in document.get("paths", {}).values():
+        for operation in operations.values():
+            responses = operation.get("responses", {})
+            for response in responses.values():
+                media = response.get("content", {})
+                if PROBLEM in media and not media[PROBLEM].get("schema") and JSON in media:
+                    media[PROBLEM] = media.pop(JSON)
+                for media_type, content in media.items():
+                    if "json" not in media_type and not content.get("schema"):
+                        content["schema"] = dict(BINARY)
+            accepted, done = responses.get("202"), responses.get("200")
+            if accepted and done is not None and "content" in accepted \
+                    and not done.get("content"):
+                done["content"] = accepted["content"]
+
+
+def install(app: FastAPI) -> None:
+    generate = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            _finish(generate())  # generate() caches the document in app.openapi_schema
+        return app.openapi_schema
+
+    app.openapi = openapi
