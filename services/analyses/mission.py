@@ -154,6 +154,9 @@ def _finite_or_none(value: float) -> float | None:
     return value if math.isfinite(value) else None
 
 
+UNIQUE = {"uniqueItems": True}
+
+
 def _non_empty_unique(values: list[float]) -> list[float]:
     if len(set(values)) != len(values):
         raise ValueError("values must be unique")
@@ -168,9 +171,9 @@ class MissionSweepRequest(MissionConstants):
     """
 
     kind: Literal["mission_sizing"] = "mission_sizing"
-    spacecraft_mass_kg: Annotated[list[SpacecraftMass], Field(min_length=1)]
-    lifetime_years: Annotated[list[Lifetime], Field(min_length=1)]
-    altitude_km: Annotated[list[Altitude], Field(min_length=1)]
+    spacecraft_mass_kg: Annotated[list[SpacecraftMass], Field(min_length=1, json_schema_extra=UNIQUE)]
+    lifetime_years: Annotated[list[Lifetime], Field(min_length=1, json_schema_extra=UNIQUE)]
+    altitude_km: Annotated[list[Altitude], Field(min_length=1, json_schema_extra=UNIQUE)]
     inclination_deg: Inclination = 98.0
     cross_section_m2: CrossSection | None = None
     spacecraft_density_kg_m3: SpacecraftDensity = 100.0

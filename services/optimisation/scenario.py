@@ -159,10 +159,12 @@ def _unique(values: list) -> list:
 
 
 class DesignSpaceSpec(StrictModel):
-    materials: Annotated[list[str], Field(min_length=1)] = list(DEFAULT_MATERIALS)
+    materials: Annotated[list[str], Field(min_length=1, json_schema_extra={"uniqueItems": True})
+                         ] = list(DEFAULT_MATERIALS)
     tanks: IntRange = IntRange()
     thickness_mm: ThicknessRange = ThicknessRange()
-    shapes: Annotated[list[Literal["sphere", "cylinder"]], Field(min_length=1)] = list(SHAPES)
+    shapes: Annotated[list[Literal["sphere", "cylinder"]],
+                      Field(min_length=1, json_schema_extra={"uniqueItems": True})] = list(SHAPES)
 
     _u = field_validator("materials", "shapes")(_unique)
 
@@ -170,7 +172,9 @@ class DesignSpaceSpec(StrictModel):
 class OptimiserSpec(StrictModel):
     """NSGA-II settings (MODELS.md 6.5 reference defaults); carried, consumed by the optimiser."""
 
-    population: Annotated[int, Field(ge=4, le=10_000)] = 80
+    population: Annotated[int, Field(ge=4, le=10_000, multiple_of=4, description=(
+        "a multiple of 4: DEAP's selTournamentDCD selects len(population) individuals four at "
+        "a time"))] = 80
     generations: Annotated[int, Field(ge=1, le=10_000)] = 60
     crossover_probability: Probability = 0.9
     mutation_probability: Probability = 0.05
@@ -178,13 +182,6 @@ class OptimiserSpec(StrictModel):
     eta_crossover: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 20.0
     eta_mutation: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 20.0
 
-    @field_validator("population")
-    @classmethod
-    def _multiple_of_four(cls, value: int) -> int:
-        if value % 4:
-            raise ValueError("population must be a multiple of 4 (DEAP selTournamentDCD "
-                             "selects len(population) individuals four at a time)")
-        return value
 
 
 class ReentrySpec(StrictModel):

@@ -1,6 +1,7 @@
 """openapi/openapi.json is generated from the app (`make openapi`) and must not drift."""
 
 import json
+import re
 from pathlib import Path
 
 from api.main import create_app
@@ -18,3 +19,67 @@ def test_openapi_documents_every_v1_resource():
     for path in ("/v1/materials", "/v1/mission-budgets", "/v1/sweeps", "/v1/sweeps/{job_id}",
                  "/healthz", "/readyz"):
         assert path in paths
+
+
+def operations():
+    for path, methods in json.loads(SPEC.read_text())["paths"].items():
+        for method, operation in methods.items():
+            yield method.upper(), path, operation
+
+
+def test_every_operation_has_a_short_camel_case_operation_id():
+    ids = {(method, path): op["operationId"] for method, path, op in operations()}
+    assert len(set(ids.values())) == len(ids)
+    for (method, path), operation_id in ids.items():
+        assert re.fullmatch(r"[a-z]+(?:[A-Z][a-z0-9]*)*", operation_id), (method, path)
+        assert len(operation_id) <= 40, operation_id
+    assert ids[("POST", "/v1/optimisations")] == "createOptimisation"
+    assert ids[("GET", "/v1/optimisations/{job_id}")] == "getOptimisation"
+    assert ids[("GET", "/v1/optimisations/{job_id}/front.png")] == "getOptimisationFrontPng"
+    assert ids[("DELETE", "/v1/optimisations/{job_id}")] == "cancelOptimisation"
+    assert ids[("POST", "/v1/mission-budgets")] == "computeMissionBudget"
+    assert ids[("GET", "/v1/studies/{study_id}/plots/{name}")] == "getStudyPlot"
+
+
+def test_every_json_response_is_a_named_model():
+    for method, path, op in operations():
+        if path == "/readyz":
+            continue
+        for status, response in op["responses"].items():
+            for media_type, content in response.get("content", {}).items():
+                if "json" in media_type:
+                    schema = content.get("schema", {})
+                    named = schema.get("$ref") or schema.get("items", {}).get("$ref")
+                    assert named, (method, path, status, media_type, schema)
+
+
+def test_every_other_response_is_declared_binary():
+    seen = set()
+    for method, path, op in operations():
+        for response in op["responses"].values():
+            for media_type, content in response.get("content", {}).items():
+                if "json" not in media_type:
+                    assert content["schema"] == {"type": "string", "format": "binary"}, \
+                        (method, path, media_type)
+                    seen.add(media_type)
+    assert {"image/png", "image/svg+xml", "text/csv", "application/zip"} <= seen
+
+
+def test_a_job_post_answering_200_after_prefer_wait_declares_the_job_resource():
+    for method, path, op in operations():
+        accepted = op["responses"].get("202")
+        if method == "POST" and accepted:
+            assert op["responses"]["200"]["content"] == accepted["content"], path
+
+
+def test_rules_the_schema_can_express_are_in_it():
+    schemas = json.loads(SPEC.read_text())["components"]["schemas"]
+    population = schemas["OptimiserSpec"]["properties"]["population"]
+    assert population["multipleOf"] == 4 and population["minimum"] == 4
+    assert schemas["DesignSpaceSpec"]["properties"]["materials"]["uniqueItems"] is True
+    component = schemas["ComponentSpec"]["properties"]
+    assert component["name"]["maxLength"] == 200
+    assert component["name"]["pattern"] == r"^[^\u0000\ud800-\udfff]*$"
+    assert schemas["SurvivabilityRequest"]["properties"]["components"]["maxItems"] == 1000
+    drag = schemas["MissionBudgetRequest"]["properties"]["drag_coefficient"]
+    assert drag["minimum"] > 0 and drag["maximum"] <= 10
