@@ -7,7 +7,8 @@
   that a client returns its bytes instead of dropping it;
 * the ``200`` of a job POST (done within ``Prefer: wait``) the same job resource as its ``202``;
 * a problem response (``application/problem+json``) the schema of its model, in place of the
-  ``application/json`` that FastAPI declares for a response model.
+  ``application/json`` that FastAPI declares for a response model, and every ``422`` the problem
+  document that api.problems sends (not FastAPI's default ``HTTPValidationError``).
 """
 
 from __future__ import annotations
@@ -60,10 +61,16 @@ def operation_id(route: APIRoute) -> str:
     return _VERBS[method] + _camel(words)
 
 
+PROBLEM_422 = {"description": "Invalid input (field path and rule)",
+               "content": {PROBLEM: {"schema": {"$ref": "#/components/schemas/Problem"}}}}
+
+
 def _finish(document: dict[str, Any]) -> None:
     for operations in document.get("paths", {}).values():
         for operation in operations.values():
             responses = operation.get("responses", {})
+            if "422" in responses:
+                responses["422"] = PROBLEM_422
             for response in responses.values():
                 media = response.get("content", {})
                 if PROBLEM in media and not media[PROBLEM].get("schema") and JSON in media:
@@ -77,12 +84,20 @@ def _finish(document: dict[str, Any]) -> None:
                 done["content"] = accepted["content"]
 
 
+def _drop_fastapi_validation_schemas(document: dict[str, Any]) -> None:
+    schemas = document.get("components", {}).get("schemas", {})
+    for name in ("HTTPValidationError", "ValidationError"):
+        schemas.pop(name, None)
+
+
 def install(app: FastAPI) -> None:
     generate = app.openapi
 
     def openapi() -> dict[str, Any]:
         if app.openapi_schema is None:
-            _finish(generate())  # generate() caches the document in app.openapi_schema
+            document = generate()  # caches the document in app.openapi_schema
+            _finish(document)
+            _drop_fastapi_validation_schemas(document)
         return app.openapi_schema
 
     app.openapi = openapi
