@@ -106,10 +106,11 @@ class OptionsIn(InputModel):
 
     breakup_altitude_km: Annotated[float, Field(gt=0, le=1000)] = 78.0
     solar_array_separation_altitude_km: Annotated[float, Field(ge=0, le=1000)] = 95.0
-    relative_tolerance: Annotated[float, Field(gt=0, le=1e-3)] = _OPT.relative_tolerance
-    absolute_tolerance: Annotated[float, Field(gt=0, le=1e-2)] = _OPT.absolute_tolerance
-    max_step_s: Annotated[float, Field(gt=0, le=1000)] = _OPT.max_step_s
-    max_time_s: Annotated[float, Field(gt=0, le=1e7)] = _OPT.max_time_s
+    # tolerances the integrator's double-precision arithmetic can meet (it divides by them)
+    relative_tolerance: Annotated[float, Field(ge=1e-10, le=1e-3)] = _OPT.relative_tolerance
+    absolute_tolerance: Annotated[float, Field(ge=1e-10, le=1e-2)] = _OPT.absolute_tolerance
+    max_step_s: Annotated[float, Field(ge=1e-3, le=1000)] = _OPT.max_step_s
+    max_time_s: Annotated[float, Field(ge=1, le=1e7)] = _OPT.max_time_s
     coefficients: dict[str, Finite] = Field(
         default_factory=dict,
         description="overrides of models/data/demise_coefficients.json by constant name, "
