@@ -31,6 +31,7 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from services.analyses import campaign as C
+from services.analyses.campaign_records import StoredRecords
 from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig
 from services.platform import jobs
 from services.platform.cache import LRUCache
@@ -80,15 +81,6 @@ def campaign_of(session: Session, settings: Settings, job_id: str) -> C.Campaign
     return _campaigns.get_or_build(job_id, build)
 
 
-def _records(session: Session, job_id: str):
-    """Every stored record, in sample order, read chunk by chunk."""
-    rows = session.execute(select(_chunks.c.records).where(
-        _chunks.c.job_id == job_id, _chunks.c.done.is_(True))
-        .order_by(_chunks.c.first_sample)).scalars()
-    for records in rows:
-        yield from records
-
-
 def step(settings: Settings, job_id: str, wave: int, send: Send) -> None:
     """Make wave ``wave`` exist and be under evaluation, or finish the campaign (module
     docstring); a duplicate or early step does nothing."""
@@ -109,7 +101,7 @@ def step(settings: Settings, job_id: str, wave: int, send: Send) -> None:
             return
         campaign = campaign_of(session, settings, job_id)
         done = sum(w.samples for w in waves.values())
-        counts = C.survival_counts(_records(session, job_id)) if wave else {}
+        counts = C.survival_counts(StoredRecords(session, job_id)) if wave else {}
         total = C.wave_total(campaign, done, counts, settings.campaign_pilot_samples)
         if total <= done:
             _finish(session, campaign, job_id, done)
@@ -158,11 +150,9 @@ def _write_wave(session: Session, job: Job, wave: int, done: int, total: int, ch
 def _finish(session: Session, campaign: C.Campaign, job_id: str, done: int) -> None:
     from services.analyses.campaign_plots import campaign_figures
 
-    records = list(_records(session, job_id))
-    result = C.result_document(campaign, records, C.stopping_reason(campaign, done))
-    artifacts = campaign_figures(result, [r["casualty_expectation"] for r in records])
-    artifacts["samples.csv"] = ("text/csv; charset=utf-8",
-                                C.samples_csv(campaign, records, result["fragments"]).encode())
+    columns = C.sample_columns(campaign, StoredRecords(session, job_id))
+    result = C.summarise(campaign, columns, C.stopping_reason(campaign, done))
+    artifacts = campaign_figures(result, columns.ec)  # samples.csv is streamed from the records
     job = session.get(Job, job_id)
     progress = {"samples_done": done, "samples_planned": done,
                 "wall_s": (utcnow() - job.created_at).total_seconds()}

@@ -61,6 +61,9 @@ class Settings(BaseSettings):
                                      "for longer than this is sent again")
     max_campaign_samples: int = Field(100000, gt=0, description="the most samples a re-entry "
                                       "campaign may ask for")
+    max_robust_samples: int = Field(1024, gt=0, description="the most sampled re-entries per "
+                                    "design a robust optimisation (a scenario's uncertainty "
+                                    "block) may ask for")
     campaign_pilot_samples: int = Field(
         64, gt=0, description="a campaign's first wave: its model time per sample sizes the "
         "chunks of the next waves (and, with a target half-width, the smallest wave)")
@@ -79,6 +82,9 @@ class Settings(BaseSettings):
     api_host: str = "127.0.0.1"
     api_port: int = 8000
     worker_concurrency: int = Field(1, gt=0, description="processes per worker in embedded mode")
+    worker_warm_up: bool = Field(
+        True, description="a worker loads the compiled model kernels (about 0.4 s) before it "
+        "takes its first task, so that no job's first generation pays for it")
 
     @property
     def sqlalchemy_url(self) -> str:
