@@ -284,6 +284,9 @@ def check_survivability_request(req: SurvivabilityRequest, materials: dict[str, 
         raise InputError(f"component overlaps components[{earlier}]",
                          loc=("components", k, "position_m"))
     env = req.environment
+    if env.model == "builtin" and not (env.debris or env.meteoroids):
+        raise InputError("the built-in environment needs debris, meteoroids or both",
+                         loc=("environment", "debris"))
     if env.model == "user":
         for name in ("year", "solar_flux_sfu", "flux_element_factor", "debris_inclination_distribution"):
             if getattr(env, name) is not None:

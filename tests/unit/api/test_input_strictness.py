@@ -110,3 +110,9 @@ def test_a_body_that_is_not_an_object_is_a_422_everywhere(client):
                  "/v1/materials", "/v1/studies"]:
         for text in ["null", "[]", "42"]:
             assert post_text(client, path, text).status_code == 422, (path, text)
+
+
+def test_an_environment_without_debris_and_meteoroids_is_refused(client):
+    body = SURVIVABILITY | {"environment": {"debris": False, "meteoroids": False}}
+    assert "debris, meteoroids or both" in fields_of(
+        client.post("/v1/survivability-analyses", json=body))["environment.debris"]

@@ -33,7 +33,7 @@ def test_budget_takes_optional_constants():
 
 
 @pytest.mark.parametrize("patch, message", [
-    ({"spacecraft_mass_kg": 0}, "spacecraft_mass_kg: Input should be greater than 0"),
+    ({"spacecraft_mass_kg": 0}, "spacecraft_mass_kg: Input should be greater than or equal to 0.1"),
     ({"altitude_km": 100}, "altitude_km: Input should be greater than or equal to 200"),
     ({"shape": "cube"}, "shape: Extra inputs are not permitted"),
 ])

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pydantic
 import pytest
+from pydantic import ValidationError
 
 from models.materials import material_table
 from services.platform.errors import InputError
@@ -108,7 +109,9 @@ def test_child_heavier_than_parent_is_an_error_on_its_mass():
 def test_non_positive_dimension_is_an_error_on_that_field():
     doc = copy.deepcopy(REFERENCE)
     doc["objects"][1]["radius_m"] = -0.3
-    assert ("objects", 1, "radius_m") in _errors(doc)
+    with pytest.raises(ValidationError) as info:  # the schema's range, 0.1 mm to 100 m
+        ReentryConfig.model_validate(doc)
+    assert ("objects", 1, "radius_m") in [e["loc"] for e in info.value.errors()]
 
 
 def test_component_that_does_not_fit_inside_its_parent_is_an_error():
