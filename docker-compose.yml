@@ -1,7 +1,7 @@
 # The full stack: PostgreSQL, Redis, the gateway and one worker per queue.
 # Scale out: `docker compose up -d --scale worker-demise=4`, or run the same image on more
 # hosts pointed at the same DEMISURV_DATABASE_URL and DEMISURV_BROKER_URL.
-# Only the gateway is published, on port 8000 of the host; PostgreSQL and Redis are reachable
+# Only the gateway is published, on port 8000 of the host's 127.0.0.1; PostgreSQL and Redis are reachable
 # inside the stack's network only (the host may run its own on 5432 and 6379).
 x-demisurv: &demisurv
   build:
@@ -13,6 +13,8 @@ x-demisurv: &demisurv
     DEMISURV_BROKER_URL: redis://redis:6379/0
     DEMISURV_VISIBILITY_TIMEOUT_S: "7200"
     DEMISURV_DATA_DIR: /tmp/demisurv
+    # every endpoint but /healthz and /readyz needs an API key (README: API keys)
+    DEMISURV_AUTH: "true"
   # Nothing in the image is written at run time: the caches built into the image are copied to
   # the tmpfs by the entrypoint, the beat's schedule goes to DEMISURV_DATA_DIR.
   read_only: true
@@ -56,9 +58,15 @@ services:
       retries: 10
     restart: unless-stopped
 
+  # Migrates, then stores the admin key DEMISURV_ADMIN_KEY if it is set (docker/up.sh makes one
+  # into .demisurv-admin-key); without it, create keys with
+  # `docker compose exec api demisurv keys create NAME --admin`.
   migrate:
     <<: *demisurv
-    command: ["demisurv", "migrate"]
+    environment:
+      <<: *demisurv-env
+      DEMISURV_ADMIN_KEY: ${DEMISURV_ADMIN_KEY:-}
+    command: ["sh", "-c", "demisurv migrate && if [ -n \"$$DEMISURV_ADMIN_KEY\" ]; then demisurv keys create admin --admin --from-env DEMISURV_ADMIN_KEY; fi"]
     restart: "no"
     depends_on:
       postgres:
@@ -66,9 +74,11 @@ services:
 
   api:
     <<: *demisurv
+    # inside its container the gateway listens on every interface; the host publishes it on
+    # its loopback only (DEMISURV_PUBLISH_HOST=0.0.0.0 puts it on the host's network)
     command: ["demisurv", "api", "--host", "0.0.0.0", "--port", "8000"]
     ports:
-      - "8000:8000"
+      - "${DEMISURV_PUBLISH_HOST:-127.0.0.1}:8000:8000"
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/readyz', timeout=4)"]
       interval: 5s

@@ -2,33 +2,62 @@
 
 from __future__ import annotations
 
-from fastapi import FastAPI
+from contextlib import asynccontextmanager
 
-from api import openapi_document, problems
+from fastapi import Depends, FastAPI
+
+from api import docs, job_events, openapi_document, problems
+from api.auth import KeyCache, authenticate
 from api.request_rules import RequestRules
 from api.routes import (budgets, campaigns, casualty, health, materials, optimisations,
                         reentry, studies, survivability, sweeps)
+from api.security_headers import SecurityHeaders
 from services.platform.queue import make_celery
 from services.platform.settings import Settings, get_settings
 
 DESCRIPTION = (
     "Spacecraft design-for-demise and design-for-survivability. Work that runs models is "
     "queued: POSTs answer 202 with a Location; send `Prefer: wait=N` to wait up to N seconds "
-    "for the result. Errors are RFC 9457 problem documents naming the field and the rule."
+    "for the result. Errors are RFC 9457 problem documents naming the field and the rule. "
+    "With authentication on, every endpoint but /healthz and /readyz needs an API key: "
+    "`Authorization: Bearer <key>`."
 )
+
+
+class Gateway(FastAPI):
+    def build_middleware_stack(self):
+        # outermost, around Starlette's ServerErrorMiddleware: a 500 carries the headers too
+        settings = self.state.settings
+        return SecurityHeaders(super().build_middleware_stack(),
+                               docs_paths=docs.DOCS_PATHS if settings.docs else (),
+                               hsts_max_age_s=settings.hsts_max_age_s)
+
+
+@asynccontextmanager
+async def lifespan(_app: FastAPI):
+    yield
+    await job_events.close_all()
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
-    app = FastAPI(title="demisurv", version="0.1.0", description=DESCRIPTION,
+    # FastAPI's own /docs and /redoc load their assets from a CDN: ours (api.docs) do not
+    app = Gateway(title="demisurv", version="0.1.0", description=DESCRIPTION,
+                  docs_url=None, redoc_url=None, lifespan=lifespan,
                   generate_unique_id_function=openapi_document.operation_id)
     app.state.settings = settings
+    if app.state.settings.docs:
+        docs.install(app)
     app.state.celery = make_celery(app.state.settings)  # a client: sends tasks by name
+    app.state.key_cache = KeyCache(app.state.settings.auth_cache_s)
+    app.state.readiness = health.Readiness(app.state.settings, app.state.celery)
     problems.install(app)
     app.add_middleware(RequestRules, max_body_bytes=settings.max_body_bytes)
-    for module in (health, materials, budgets, sweeps, reentry, casualty, campaigns,
-                   survivability, optimisations, studies):
-        app.include_router(module.router)
+    app.include_router(health.router)  # open: liveness and readiness
+    for module in (materials, budgets, sweeps, reentry, casualty, campaigns, survivability,
+                   optimisations, studies):
+        app.include_router(module.router, dependencies=[Depends(authenticate)],
+                           responses={401: {"description": "no valid API key"}})
     openapi_document.install(app)
     app.add_middleware(problems.ErrorsAsProblems)  # added last: outermost of our middleware
     return app

@@ -201,8 +201,7 @@ class OptionsSpec(_Model):
     include_elements: bool = False
 
 
-#: The most components the schema allows; the gateway's limit (setting max_components) is
-#: at most this.
+#: The most components the schema allows (a key's quota_components may allow fewer).
 MAX_COMPONENTS = 1000
 
 

@@ -30,10 +30,6 @@ class Settings(BaseSettings):
     broker_connect_timeout_s: float = Field(2.0, gt=0)
     max_body_bytes: int = Field(1 << 20, gt=0, description="largest request body accepted "
                                 "(bytes); a larger one is refused with 413 before it is read")
-    max_components: int = Field(
-        100, gt=0, le=1000, description="most internal components a survivability "
-        "configuration may have (the model's memory and time grow with their number squared; "
-        "the schema allows at most 1000)")
     max_wait_s: float = Field(60.0, ge=0, description="upper bound of Prefer: wait=N")
     max_sweep_points: int = Field(20000, gt=0, description="largest mission-sizing sweep accepted")
     max_study_cells: int = Field(100, gt=0, description="most cells (optimisations) a study "
@@ -79,8 +75,52 @@ class Settings(BaseSettings):
                                                "population_grid_file (required with it)")
     population_grid_kind: Literal["count", "density"] = Field(
         "count", description="population_grid_file holds people per cell or per km^2")
-    api_host: str = "127.0.0.1"
+    auth: bool = Field(
+        False, description="require an API key (Authorization: Bearer) on every endpoint but "
+        "/healthz and /readyz; on in the compose stack. Off, the service is open and binds "
+        "loopback addresses only (embedded mode)")
+    auth_cache_s: float = Field(
+        2.0, ge=0, description="a gateway process remembers a key it looked up for this long: a "
+        "revoked key stops working within this many seconds")
+    quota_running_jobs: int = Field(
+        4, gt=0, description="a key's jobs sent to the workers at once (its fair share); its "
+        "other jobs wait in the database, queued, and go out as its running ones finish")
+    quota_queued_jobs: int = Field(
+        200, gt=0, description="a key's jobs waiting to run (a study counts its cells); a POST "
+        "beyond answers 429")
+    quota_evaluations: int = Field(
+        250000, gt=0, description="an optimisation's (or study cell's) population x "
+        "generations; beyond: 429")
+    quota_components: int = Field(
+        200, gt=0, description="components of one survivability configuration, objects of one "
+        "re-entry configuration; beyond: 429")
+    quota_campaign_samples: int = Field(
+        50000, gt=0, description="samples one re-entry campaign may ask for; beyond: 429 "
+        "(max_campaign_samples is the model's limit for every caller: 422)")
+    quota_retry_after_s: int = Field(
+        10, gt=0, description="the Retry-After a 429 sends for a full queue")
+    api_host: str = Field("127.0.0.1", description="the gateway's address: loopback unless "
+                          "set (the compose stack's container binds 0.0.0.0, published on "
+                          "the host's 127.0.0.1)")
     api_port: int = 8000
+    docs: bool = Field(False, description="serve the interactive API documentation at /docs "
+                       "and /redoc (its assets from the installed package, no CDN); on in "
+                       "embedded mode")
+    hsts_max_age_s: int = Field(0, ge=0, description="behind TLS: send Strict-Transport-"
+                                "Security with this max-age; 0 sends none")
+    readiness_timeout_s: float = Field(1.0, gt=0, description="/readyz: how long to wait for "
+                                       "the workers to answer which queues they consume")
+    readiness_cache_s: float = Field(2.0, ge=0, description="/readyz: its answer is reused "
+                                     "for this long (a probe costs a broadcast to the workers)")
+    max_waiters: int = Field(1000, ge=0, description="most requests one gateway process holds "
+                             "open for Prefer: wait; beyond it a request is answered at once, "
+                             "without Preference-Applied")
+    retention_days: float | None = Field(
+        None, gt=0, description="finished jobs (and studies) older than this are deleted with "
+        "their artifacts and records by the orchestrator's beat; unset keeps them forever")
+    purge_interval_s: float = Field(3600.0, gt=0, description="how often the beat purges "
+                                    "(with retention_days set)")
+    purge_batch: int = Field(100, gt=0, description="jobs deleted per transaction by a purge")
     worker_concurrency: int = Field(1, gt=0, description="processes per worker in embedded mode")
     worker_warm_up: bool = Field(
         True, description="a worker loads the compiled model kernels (about 0.4 s) before it "
@@ -93,6 +133,16 @@ class Settings(BaseSettings):
     @property
     def broker_folder(self) -> Path:
         return self.data_dir / "broker"
+
+
+def is_loopback(host: str) -> bool:
+    """``localhost`` or an address of the loopback network (127.0.0.0/8, ::1)."""
+    import ipaddress
+
+    try:
+        return host == "localhost" or ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
 
 
 @lru_cache(maxsize=1)

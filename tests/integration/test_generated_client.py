@@ -25,8 +25,11 @@ CONFIG = """content_type_overrides:
   text/html: application/octet-stream
   application/problem+json: application/json
 """
-#: Sent with every request: where an Authorization header goes once keys are required.
-HEADERS: dict[str, str] = {}
+
+
+def headers(stack) -> dict[str, str]:
+    """Sent with every request: the stack's admin key."""
+    return {"Authorization": f"Bearer {stack.admin_key}"} if stack.admin_key else {}
 
 
 @pytest.fixture(scope="module")
@@ -55,7 +58,7 @@ def test_a_generated_client_runs_an_optimisation_with_typed_results(stack, demis
                                                   get_optimisation_front_png)
     from demisurv_client.models import Front, MissionBudget, MissionBudgetRequest, Scenario
 
-    client = demisurv_client.Client(base_url=stack.base_url, headers=HEADERS, timeout=60)
+    client = demisurv_client.Client(base_url=stack.base_url, headers=headers(stack), timeout=60)
     budget = compute_mission_budget.sync(client=client, body=MissionBudgetRequest.from_dict(
         {"spacecraft_mass_kg": 4085, "cross_section_m2": 18, "altitude_km": 817,
          "inclination_deg": 98.7, "lifetime_years": 5}))

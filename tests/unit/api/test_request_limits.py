@@ -79,15 +79,6 @@ def survivability(components: list[dict]) -> dict:
             "orbit": {"altitude_km": 800, "inclination_deg": 98}, "mission_years": 5}
 
 
-def test_more_components_than_the_setting_is_a_413_naming_it(client):
-    response = client.post("/v1/survivability-analyses", json=survivability(spheres(101)))
-    assert response.status_code == 413
-    assert "101 components; the limit is 100 (setting DEMISURV_MAX_COMPONENTS)" in \
-        response.json()["detail"]
-    assert client.post("/v1/survivability-analyses",
-                       json=survivability(spheres(100))).status_code == 202
-
-
 def test_more_components_than_the_schema_allows_is_a_422(client):
     response = client.post("/v1/survivability-analyses", json=survivability(spheres(2000)))
     assert response.status_code == 422

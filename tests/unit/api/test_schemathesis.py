@@ -41,9 +41,14 @@ def exercise(operation, mode: GenerationMode, tally: collections.Counter, failur
     def run(case):
         response = case.call(headers=HEADERS)
         tally["requests"] += 1
-        tally[f"{response.status_code // 100}xx"] += 1
+        checks = CHECKS
+        if operation.path == "/readyz" and response.status_code == 503:
+            checks = CHECKS[1:]  # no worker consumes the queues here: "not ready" is right
+            tally["readyz 503"] += 1
+        else:
+            tally[f"{response.status_code // 100}xx"] += 1
         try:
-            case.validate_response(response, checks=CHECKS, headers=HEADERS)
+            case.validate_response(response, checks=checks, headers=HEADERS)
         except Exception as exc:  # schemathesis raises a group of the failed checks
             failures.append(f"{operation.method.upper()} {operation.path} "
                             f"({mode.value}): {exc}"[:2000])
