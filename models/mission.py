@@ -138,7 +138,7 @@ def mission_budget(spacecraft_mass_kg: float, cross_section_m2: float, altitude_
         k = math.sqrt(2.0 * delta_t0 / abs(delta_tau))
         decay_per_manoeuvre = 2.0 * k * abs(delta_a)
         interval = 2.0 * k * period  # note: 2k orbital periods, not 2k |delta_tau|
-        if a0 - decay_per_manoeuvre < R_EARTH + REENTRY_ALTITUDE_KM * 1e3:
+        if not a0 - decay_per_manoeuvre >= R_EARTH + REENTRY_ALTITUDE_KM * 1e3:  # NaN too
             raise OrbitNotMaintainable(
                 f"the orbit decays by {decay_per_manoeuvre / 1e3:.4g} km between manoeuvres, "
                 f"below {REENTRY_ALTITUDE_KM:g} km from {altitude_km:g} km: the ballistic "

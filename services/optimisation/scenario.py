@@ -114,8 +114,8 @@ class TankWall(StrictModel):
 
 
 class SpacecraftSpec(StrictModel):
-    mass_kg: Annotated[float, Field(gt=0, le=1e5, allow_inf_nan=False)] = 2000.0
-    density_kg_m3: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] = 100.0
+    mass_kg: Annotated[float, Field(ge=0.1, le=1e5, allow_inf_nan=False)] = 2000.0
+    density_kg_m3: Annotated[float, Field(ge=1, le=1e4, allow_inf_nan=False)] = 100.0
     wall: TankWall = TankWall()
 
     @property
