@@ -6,8 +6,9 @@ from contextlib import asynccontextmanager
 
 from fastapi import Depends, FastAPI
 
-from api import docs, job_events, problems
+from api import docs, job_events, openapi_document, problems
 from api.auth import KeyCache, authenticate
+from api.request_rules import RequestRules
 from api.routes import (budgets, campaigns, casualty, health, materials, optimisations,
                         reentry, studies, survivability, sweeps)
 from api.security_headers import SecurityHeaders
@@ -39,19 +40,24 @@ async def lifespan(_app: FastAPI):
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
+    settings = settings or get_settings()
     # FastAPI's own /docs and /redoc load their assets from a CDN: ours (api.docs) do not
     app = Gateway(title="demisurv", version="0.1.0", description=DESCRIPTION,
-                  docs_url=None, redoc_url=None, lifespan=lifespan)
-    app.state.settings = settings or get_settings()
+                  docs_url=None, redoc_url=None, lifespan=lifespan,
+                  generate_unique_id_function=openapi_document.operation_id)
+    app.state.settings = settings
     if app.state.settings.docs:
         docs.install(app)
     app.state.celery = make_celery(app.state.settings)  # a client: sends tasks by name
     app.state.key_cache = KeyCache(app.state.settings.auth_cache_s)
     app.state.readiness = health.Readiness(app.state.settings, app.state.celery)
     problems.install(app)
+    app.add_middleware(RequestRules, max_body_bytes=settings.max_body_bytes)
     app.include_router(health.router)  # open: liveness and readiness
     for module in (materials, budgets, sweeps, reentry, casualty, campaigns, survivability,
                    optimisations, studies):
         app.include_router(module.router, dependencies=[Depends(authenticate)],
                            responses={401: {"description": "no valid API key"}})
+    openapi_document.install(app)
+    app.add_middleware(problems.ErrorsAsProblems)  # added last: outermost of our middleware
     return app

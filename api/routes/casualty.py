@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Response
+from pydantic import BaseModel, ConfigDict
 
 from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
@@ -66,8 +67,16 @@ def get_report_html(job_id: str, session: SessionDep, principal: PrincipalDep) -
     return artifact(session, job_id, KIND_CASUALTY, "report.html", principal.scope)
 
 
+class CasualtyReport(BaseModel):
+    """The assessment document (``report.json``): casualty expectation, fragments, the verdict
+    per rule, assumptions and versions."""
+
+    model_config = ConfigDict(extra="allow")
+
+
 @router.get("/{job_id}/report.json",
             summary="The assessment of the report, as JSON",
-            responses={404: {"description": "unknown id"}, 409: {"description": "not completed"}})
+            responses={404: {"description": "unknown id"}, 409: {"description": "not completed"},
+                       200: {"model": CasualtyReport}})
 def get_report_json(job_id: str, session: SessionDep, principal: PrincipalDep) -> Response:
     return completed_result(session, job_id, KIND_CASUALTY, principal.scope)

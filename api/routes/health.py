@@ -7,9 +7,11 @@ from __future__ import annotations
 import asyncio
 import logging
 import time
+from typing import Literal
 
 from fastapi import APIRouter, Request
 from fastapi.responses import JSONResponse
+from pydantic import BaseModel
 from starlette.concurrency import run_in_threadpool
 
 from services.platform.db import ping as ping_database
@@ -20,9 +22,13 @@ router = APIRouter(tags=["health"])
 log = logging.getLogger(__name__)
 
 
+class Health(BaseModel):
+    status: Literal["ok"]
+
+
 @router.get("/healthz", summary="Liveness: the gateway process answers")
-def healthz() -> dict:
-    return {"status": "ok"}
+def healthz() -> Health:
+    return Health(status="ok")
 
 
 @router.get("/readyz", summary="Readiness: the database and the broker answer, and a worker "

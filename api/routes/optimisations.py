@@ -3,13 +3,14 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Header, HTTPException, Response
+from pydantic import BaseModel
 
 from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource, LimitQuery,
-                           PreferHeader, artifact, check_against_materials, evaluations,
-                           existing_job, front, job_page, job_response, requested_wait, respond,
-                           scenario_checker, submit, within_quota)
+from api.jobs_http import (CursorQuery, Front, IdempotencyHeader, JobPage, JobResource,
+                           LimitQuery, PreferHeader, artifact, check_against_materials,
+                           evaluations, existing_job, front, job_page, job_response, json_or_csv,
+                           requested_wait, respond, scenario_checker, submit, within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.optimisation.job_input import KIND_OPTIMISATION, job_input
 from services.optimisation.results import generations
@@ -55,7 +56,7 @@ async def get_optimisation(job_id: str, settings: SettingsDep, principal: Princi
 
 
 @router.get("/{job_id}/front", summary="The Pareto front (JSON, or CSV with Accept: text/csv)",
-            responses={**NOT_DONE, 200: {"content": {"application/json": {}, "text/csv": {}}}})
+            responses={**NOT_DONE, **json_or_csv(Front)})
 def get_front(job_id: str, session: SessionDep, principal: PrincipalDep,
               accept: Annotated[str | None, Header()] = None) -> Response:
     return front(session, job_id, KIND_OPTIMISATION, accept, principal.scope)
@@ -73,10 +74,27 @@ def get_front_svg(job_id: str, session: SessionDep, principal: PrincipalDep) -> 
     return artifact(session, job_id, KIND_OPTIMISATION, "front.svg", principal.scope)
 
 
+class Generation(BaseModel):
+    """One generation of an optimisation: its status, hypervolume, counts and population (each
+    design with its objectives and constraint violation)."""
+
+    generation: int
+    status: str
+    hypervolume: float | None = None
+    stats: dict | None = None
+    created_at: str
+    evaluated_at: str | None = None
+    population: list[dict]
+
+
+class Generations(BaseModel):
+    generations: list[Generation]
+
+
 @router.get("/{job_id}/generations",
             summary="History: per generation, the population and its hypervolume",
             responses={404: {"description": "unknown id"}})
-def get_generations(job_id: str, session: SessionDep, principal: PrincipalDep) -> dict:
+def get_generations(job_id: str, session: SessionDep, principal: PrincipalDep) -> Generations:
     return {"generations": generations(session, existing_job(session, job_id, KIND_OPTIMISATION,
                                                              principal.scope))}
 

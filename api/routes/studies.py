@@ -5,7 +5,7 @@ from typing import Annotated, Any
 from celery import Celery
 from fastapi import APIRouter, Header, HTTPException, Response
 from fastapi.responses import JSONResponse
-from pydantic import BaseModel
+from pydantic import BaseModel, ConfigDict
 from starlette.concurrency import run_in_threadpool
 
 from sqlalchemy.exc import IntegrityError
@@ -15,7 +15,7 @@ from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.job_events import job_events
 from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHeader,
                            check_against_materials, decode_cursor, encode_cursor, evaluations,
-                           page_links, requested_wait, scenario_checker,
+                           json_or_csv, page_links, requested_wait, scenario_checker,
                            within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.optimisation import study_jobs
@@ -214,11 +214,17 @@ def _finished_study(session, study_id: str, scope: str | None):
     return study
 
 
+class StudySummaryRow(BaseModel):
+    """One cell of a study's summary: its axes' values and its front's figures."""
+
+    model_config = ConfigDict(extra="allow")
+
+
 @router.get("/{study_id}/summary",
             summary="Per cell: the front's objective ranges, demisability gap, composition, "
                     "mass ratios, designs below 15 J, hypervolume (JSON, or CSV with Accept: "
                     "text/csv)",
-            responses={**NOT_DONE, 200: {"content": {"application/json": {}, "text/csv": {}}}})
+            responses={**NOT_DONE, **json_or_csv(list[StudySummaryRow])})
 def get_summary(study_id: str, session: SessionDep, principal: PrincipalDep,
                 accept: Annotated[str | None, Header()] = None) -> Response:
     rows, _, axes = study_jobs.study_results(session, _finished_study(session, study_id,

@@ -7,23 +7,24 @@ from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource, LimitQuery,
-                           PreferHeader, artifact, check_against_materials, front, job_page,
-                           requested_wait, respond, scenario_checker, submit,
-                           within_quota)
+from api.jobs_http import (CursorQuery, Front, IdempotencyHeader, JobPage, JobResource,
+                           LimitQuery, PreferHeader, artifact, check_against_materials, front,
+                           job_page, json_or_csv, requested_wait, respond, scenario_checker,
+                           submit, within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
-from services.analyses.mission import MissionSweepRequest
+from services.analyses.mission import MissionSweepRequest, check_mission_sweep
 from services.analyses.runner import KIND_MISSION_SWEEP
 from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
 from services.optimisation.scenario import Scenario
 from services.platform.errors import register_union_tags
+from services.platform.input_model import InputModel
 
 router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
 register_union_tags("sweep:mission_sizing", "sweep:design_space")
 KINDS = (KIND_MISSION_SWEEP, KIND_DESIGN_SWEEP)
 
 
-class DesignSpaceSweepRequest(BaseModel):
+class DesignSpaceSweepRequest(InputModel):
     """Every material x shape x tank count of the scenario's design space, thickness on a
     uniform grid: the reference front (MODELS.md 7) and the trend plots."""
 
@@ -40,12 +41,23 @@ class DesignSpaceSweepRequest(BaseModel):
                 * self.thickness_points)
 
 
+def _sweep_tag(value) -> str | None:
+    """The union member for ``value``: by its ``kind`` (default mission sizing); None for a
+    kind that names no member. A body that is not an object goes to the default member, whose
+    validation says it must be one."""
+    if isinstance(value, BaseModel):
+        return f"sweep:{value.kind}"
+    kind = (value.get("kind") if isinstance(value, dict) else None) or "mission_sizing"
+    return f"sweep:{kind}" if kind in ("mission_sizing", "design_space") else None
+
+
 SweepRequest = Annotated[
     Union[Annotated[MissionSweepRequest, Tag("sweep:mission_sizing")],
           Annotated[DesignSpaceSweepRequest, Tag("sweep:design_space")]],
     # tags distinct from any field name: pydantic puts them in error paths, which drop them
-    Discriminator(lambda v: "sweep:" + ((v.get("kind") if isinstance(v, dict) else v.kind)
-                                        or "mission_sizing")),
+    Discriminator(_sweep_tag, custom_error_type="sweep_kind",
+                  custom_error_message="kind must be 'mission_sizing' (the default) or "
+                                       "'design_space'"),
 ]
 
 
@@ -69,6 +81,7 @@ async def post_sweep(body: SweepRequest, settings: SettingsDep, celery: CeleryDe
                                                body.thickness_points), router.prefix,
                                      idempotency_key)
     else:
+        check_mission_sweep(body)
         job, replayed = await submit(settings, celery, principal, KIND_MISSION_SWEEP,
                                      body.model_dump(mode="json"), router.prefix,
                                      idempotency_key)
@@ -96,7 +109,8 @@ async def get_sweep(job_id: str, settings: SettingsDep, principal: PrincipalDep,
 
 
 @router.get("/{job_id}/front", summary="Design-space sweep: the reference front (JSON or CSV)",
-            responses={404: {"description": "unknown id"}, 409: {"description": "not done"}})
+            responses={404: {"description": "unknown id"}, 409: {"description": "not done"},
+                       **json_or_csv(Front)})
 def get_sweep_front(job_id: str, session: SessionDep, principal: PrincipalDep,
                     accept: Annotated[str | None, Header()] = None) -> Response:
     return front(session, job_id, KIND_DESIGN_SWEEP, accept, principal.scope)

@@ -32,18 +32,25 @@ import math
 from collections.abc import Mapping
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import ConfigDict, Field
 
 from models.demise.coefficients import override_errors
 from models.demise.objects import Component, InitialState, Options
 from models.materials import Material
 from models.shapes import SHAPE_CODES, extents
 from services.platform.errors import InputError
+from services.platform.input_model import InputModel, Text
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+# Physical ranges of an object (the model's arithmetic is finite within them): 1 g to 1000 t,
+# 0.1 mm to 100 m, walls of 1 um to 1 m.
+Mass = Annotated[float, Field(ge=1e-3, le=1e6)]
+Dimension = Annotated[float, Field(ge=1e-4, le=100)]
+Thickness = Annotated[float, Field(ge=1e-3, le=1000)]
+Angle = Annotated[float, Field(ge=-360, le=360)]
 
 
-class InitialStateIn(BaseModel):
+class InitialStateIn(InputModel):
     """Planet-relative initial state (MODELS.md 3.2; defaults: the reference scenario)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -51,8 +58,8 @@ class InitialStateIn(BaseModel):
     altitude_km: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 120.0
     velocity_km_s: Annotated[float, Field(gt=0, le=20, allow_inf_nan=False)] = 7.3
     flight_path_angle_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
-    heading_deg: Finite = -8.0
-    longitude_deg: Finite = 0.0
+    heading_deg: Angle = -8.0
+    longitude_deg: Angle = 0.0
     latitude_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
 
     def to_model(self) -> InitialState:
@@ -92,17 +99,18 @@ def coefficient_errors(coefficients: Mapping[str, float], box: str,
 
 
 
-class OptionsIn(BaseModel):
+class OptionsIn(InputModel):
     """Event altitudes and integration settings (MODELS.md 3.2, 3.9)."""
 
     model_config = ConfigDict(extra="forbid")
 
-    breakup_altitude_km: Annotated[float, Field(gt=0, allow_inf_nan=False)] = 78.0
-    solar_array_separation_altitude_km: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 95.0
-    relative_tolerance: Annotated[float, Field(gt=0, le=1e-3)] = _OPT.relative_tolerance
-    absolute_tolerance: Annotated[float, Field(gt=0, le=1e-2)] = _OPT.absolute_tolerance
-    max_step_s: Annotated[float, Field(gt=0, le=1000)] = _OPT.max_step_s
-    max_time_s: Annotated[float, Field(gt=0, le=1e7)] = _OPT.max_time_s
+    breakup_altitude_km: Annotated[float, Field(gt=0, le=1000)] = 78.0
+    solar_array_separation_altitude_km: Annotated[float, Field(ge=0, le=1000)] = 95.0
+    # tolerances the integrator's double-precision arithmetic can meet (it divides by them)
+    relative_tolerance: Annotated[float, Field(ge=1e-10, le=1e-3)] = _OPT.relative_tolerance
+    absolute_tolerance: Annotated[float, Field(ge=1e-10, le=1e-2)] = _OPT.absolute_tolerance
+    max_step_s: Annotated[float, Field(ge=1e-3, le=1000)] = _OPT.max_step_s
+    max_time_s: Annotated[float, Field(ge=1, le=1e7)] = _OPT.max_time_s
     coefficients: dict[str, Finite] = Field(
         default_factory=dict,
         description="overrides of models/data/demise_coefficients.json by constant name, "
@@ -124,7 +132,7 @@ class OptionsIn(BaseModel):
                        coefficients=tuple(sorted(self.overrides().items())))
 
 
-class ObjectIn(BaseModel):
+class ObjectIn(InputModel):
     """One row of the configuration (MODELS.md 3.1). Dimensions in m, thickness in mm."""
 
     model_config = ConfigDict(extra="forbid")
@@ -133,23 +141,23 @@ class ObjectIn(BaseModel):
     name: str = ""
     parent: int | None = None
     shape: Literal["sphere", "box", "cylinder", "flat_plate"]
-    mass_kg: Finite | None = None
-    length_m: Finite | None = None
-    radius_m: Finite | None = None
-    width_m: Finite | None = None
-    height_m: Finite | None = None
-    thickness_mm: Finite | None = None
-    quantity: Annotated[int, Field(ge=1)] = 1
+    mass_kg: Mass | None = None
+    length_m: Dimension | None = None
+    radius_m: Dimension | None = None
+    width_m: Dimension | None = None
+    height_m: Dimension | None = None
+    thickness_mm: Thickness | None = None
+    quantity: Annotated[int, Field(ge=1, le=10_000)] = 1
     material: str
     panel_type: Literal["single", "honeycomb"] | None = None
-    face_sheet_mm: Finite | None = Field(
+    face_sheet_mm: Thickness | None = Field(
         default=None, description="honeycomb flat plate: thickness of each of its two face "
                                   "sheets (its thickness_mm is the total)")
-    core_density_kg_m3: Finite | None = Field(
+    core_density_kg_m3: Annotated[float, Field(ge=1, le=1e4)] | None = Field(
         default=None, description="honeycomb flat plate: core density, core of the panel's "
                                   "material (default: models/data/demise_coefficients.json "
                                   "honeycomb.core_density_kg_m3)")
-    solar_array_area_m2: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+    solar_array_area_m2: Annotated[float, Field(ge=0, le=1e4)] = 0.0
 
     def to_component(self, material: Material) -> Component:
         """This row as a models.demise Component (SI: thickness in m), without its children."""
@@ -163,7 +171,7 @@ class ObjectIn(BaseModel):
                          core_density_kg_m3=self.core_density_kg_m3 if honeycomb else None)
 
 
-class OrbitIn(BaseModel):
+class OrbitIn(InputModel):
     """The orbit the spacecraft re-enters from (its inclination sets where debris can land)."""
 
     model_config = ConfigDict(extra="forbid")
@@ -171,18 +179,18 @@ class OrbitIn(BaseModel):
     inclination_deg: Annotated[float, Field(ge=0, le=180, allow_inf_nan=False)]
 
 
-class LatitudeDistributionIn(BaseModel):
+class LatitudeDistributionIn(InputModel):
     """A user-given impact latitude distribution (instead of the orbit's time per latitude)."""
 
     model_config = ConfigDict(extra="forbid")
 
     latitude_deg: Annotated[list[Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)]],
                             Field(min_length=1)]
-    weight: Annotated[list[Annotated[float, Field(ge=0, allow_inf_nan=False)]], Field(min_length=1)]
-    source: str = "the request"
+    weight: Annotated[list[Annotated[float, Field(ge=0, le=1e9)]], Field(min_length=1)]
+    source: Text = "the request"
 
 
-class ReentryConfig(BaseModel):
+class ReentryConfig(InputModel):
     """A destructive re-entry analysis: initial state, options and the object tree; the orbit,
     re-entry year, constellation flag and latitude distribution of its ground-risk block."""
 

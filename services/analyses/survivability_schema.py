@@ -19,15 +19,16 @@ from __future__ import annotations
 from typing import Annotated, Literal, Union
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from models.materials import Material
-from models.survivability.geometry import Component, components_overlap
+from models.survivability.geometry import Component, first_overlap
 from models.survivability.penetration import ALPHA_MAX_DEG
 from services.platform.errors import InputError, register_union_tags
+from services.platform.input_model import InputModel, Text
 
 
-class _Model(BaseModel):
+class _Model(InputModel):
     model_config = ConfigDict(extra="forbid")
 
 
@@ -87,17 +88,28 @@ BleRequest = Annotated[Union[TripleWallBle, DoubleWallBle, SingleWallBle], Field
 # demisurv survivability
 
 
+# Physical ranges of the geometry (the arithmetic of the model is finite within them): a
+# spacecraft up to 100 m across (the ISS's truss is 109 m), walls up to 0.5 m thick.
+Length = Annotated[float, Field(gt=0, le=100)]
+Coordinate = Annotated[float, Field(ge=-100, le=100)]
+WallThickness = Annotated[float, Field(gt=0, le=500)]
+#: A direction: any non-zero vector, normalised by the model.
+AxisComponent = Annotated[float, Field(ge=-1e3, le=1e3)]
+MIN_AXIS_LENGTH = 1e-6
+
+
 class WallSpec(_Model):
     type: Literal["single", "honeycomb"] = "single"
     material: str = "Al-6061-T6"
-    thickness_mm: float = Field(default=3.0, gt=0, description="single wall, or each face sheet")
-    core_depth_mm: float = Field(default=0.0, ge=0, description="honeycomb core depth")
+    thickness_mm: WallThickness = Field(default=3.0, description="single wall, or each face "
+                                                                 "sheet")
+    core_depth_mm: float = Field(default=0.0, ge=0, le=1000, description="honeycomb core depth")
 
 
 class StructureSpec(_Model):
     shape: Literal["cube", "box"] = "cube"
-    side_m: float | None = Field(default=None, gt=0)
-    size_m: tuple[float, float, float] | None = None
+    side_m: Length | None = None
+    size_m: tuple[Length, Length, Length] | None = None
     wall: WallSpec = WallSpec()
 
 
@@ -105,13 +117,15 @@ class ComponentSpec(_Model):
     id: str | None = None
     name: str = ""
     shape: Literal["sphere", "cylinder", "box"]
-    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    radius_m: float | None = Field(default=None, gt=0)
-    length_m: float | None = Field(default=None, gt=0)
-    axis: tuple[float, float, float] = (0.0, 0.0, 1.0)
-    size_m: tuple[float, float, float] | None = None
+    position_m: tuple[Coordinate, Coordinate, Coordinate] = (0.0, 0.0, 0.0)
+    radius_m: Length | None = None
+    length_m: Length | None = None
+    axis: tuple[AxisComponent, AxisComponent, AxisComponent] = Field(
+        (0.0, 0.0, 1.0), description=f"a cylinder's axis: any vector at least "
+                                     f"{MIN_AXIS_LENGTH:g} long")
+    size_m: tuple[Length, Length, Length] | None = None
     material: str
-    thickness_mm: float = Field(gt=0)
+    thickness_mm: WallThickness
 
 
 class OrbitSpec(_Model):
@@ -121,23 +135,23 @@ class OrbitSpec(_Model):
 
 class UserElement(_Model):
     population: str
-    azimuth_deg: float
+    azimuth_deg: float = Field(ge=-360, le=360)
     elevation_deg: float = Field(ge=-90, le=90)
-    speed_km_s: float = Field(gt=0)
-    flux_m2_yr: float = Field(ge=0)
-    diameter_mm: float = Field(default=0.0, ge=0)
-    density_g_cm3: float | None = Field(default=None, gt=0)
+    speed_km_s: float = Field(gt=0, le=100, description="meteoroids reach 72 km/s")
+    flux_m2_yr: float = Field(ge=0, le=1e9)
+    diameter_mm: float = Field(default=0.0, ge=0, le=1e4)
+    density_g_cm3: float | None = Field(default=None, gt=0, le=30)
 
 
 class UserCurve(_Model):
-    diameter_mm: list[float]
-    flux_m2_yr: list[float]
+    diameter_mm: list[Annotated[float, Field(gt=0, le=1e4)]]
+    flux_m2_yr: list[Annotated[float, Field(ge=0, le=1e9)]]
 
 
 class InclinationDistribution(_Model):
     inclination_deg: list[Annotated[float, Field(ge=0, le=180)]] = Field(min_length=1)
     weight: list[Annotated[float, Field(ge=0, allow_inf_nan=False)]] = Field(min_length=1)
-    source: str = Field("the request", description="where the distribution comes from, echoed in "
+    source: Text = Field("the request", description="where the distribution comes from, echoed in "
                                                    "the result's provenance")
 
     @model_validator(mode="after")
@@ -181,15 +195,19 @@ class OptionsSpec(_Model):
     pnp: PnpForm = Field("product", description="MODELS.md 4.5: 'product' prod_k (1 - P_p,k), "
                                                 "or the paper's 'paper_sum' 1 - sum_k P_p,k "
                                                 "(clipped at 0 and flagged)")
-    d_p_max_mm: float = Field(default=10.0, gt=0)
+    d_p_max_mm: float = Field(default=10.0, gt=0, le=1e4)
     alpha_max_deg: float = Field(default=ALPHA_MAX_DEG, gt=0, lt=90)
     cf_ball_method: Literal["circle", "polygon"] = "polygon"
     include_elements: bool = False
 
 
+#: The most components the schema allows (a key's quota_components may allow fewer).
+MAX_COMPONENTS = 1000
+
+
 class SurvivabilityRequest(_Model):
     structure: StructureSpec
-    components: list[ComponentSpec] = []
+    components: Annotated[list[ComponentSpec], Field(max_length=MAX_COMPONENTS)] = []
     orbit: OrbitSpec
     mission_years: float = Field(gt=0, le=100)
     environment: EnvironmentSpec = EnvironmentSpec()
@@ -227,8 +245,9 @@ def model_components(req: SurvivabilityRequest, materials) -> list[Component]:
             raise InputError("a cylinder needs length_m", loc=loc + ("length_m",))
         if c.shape == "box" and c.size_m is None:
             raise InputError("a box needs size_m", loc=loc + ("size_m",))
-        if c.shape == "cylinder" and np.linalg.norm(c.axis) == 0:
-            raise InputError("axis must not be zero", loc=loc + ("axis",))
+        if c.shape == "cylinder" and np.linalg.norm(c.axis) < MIN_AXIS_LENGTH:
+            raise InputError(f"axis must be at least {MIN_AXIS_LENGTH:g} long (a direction)",
+                             loc=loc + ("axis",))
         out.append(Component(c.id or str(k), c.name or f"component {k}", c.shape, c.position_m, mat,
                              c.thickness_mm / 1e3, radius_m=c.radius_m or 0.0, length_m=c.length_m or 0.0,
                              axis=c.axis if c.shape == "cylinder" else None, size_m=c.size_m))
@@ -253,14 +272,20 @@ def check_survivability_request(req: SurvivabilityRequest, materials: dict[str, 
             if abs(float(c.centre @ n)) + c.extent_along(n) > size[axis] / 2 - depth + 1e-12:
                 raise InputError("component lies outside the structure (behind the wall)",
                                  loc=("components", k, "position_m"))
-    ids = [c.id for c in comps]
+    first_of_id: dict[str, int] = {}
     for k, c in enumerate(comps):
-        if ids.count(c.id) > 1:
-            raise InputError(f"duplicate component id {c.id!r}", loc=("components", k, "id"))
-        for kk in range(k):
-            if components_overlap(c, comps[kk]):
-                raise InputError(f"component overlaps components[{kk}]", loc=("components", k, "position_m"))
+        if first_of_id.setdefault(c.id, k) != k:
+            raise InputError(f"duplicate component id {c.id!r}",
+                             loc=("components", first_of_id[c.id], "id"))
+    overlap = first_overlap(comps)
+    if overlap is not None:
+        earlier, k = overlap
+        raise InputError(f"component overlaps components[{earlier}]",
+                         loc=("components", k, "position_m"))
     env = req.environment
+    if env.model == "builtin" and not (env.debris or env.meteoroids):
+        raise InputError("the built-in environment needs debris, meteoroids or both",
+                         loc=("environment", "debris"))
     if env.model == "user":
         for name in ("year", "solar_flux_sfu", "flux_element_factor", "debris_inclination_distribution"):
             if getattr(env, name) is not None:

@@ -61,10 +61,10 @@ import math
 from collections.abc import Mapping
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from models.materials import Material
-from models.mission import cube_side_m, mission_budget
+from models.mission import OrbitNotMaintainable, cube_side_m, mission_budget
 from models.survivability.penetration import ALPHA_MAX_DEG, D_P_MAX_M
 from models.tanks import (K2_POLYGON, MAX_TANKS, SAFETY_FACTOR, SHAPES, layout_violation,
                           tank_outer_radius, tank_positions)
@@ -82,6 +82,7 @@ from services.analyses.survivability_schema import (
     check_survivability_request,
 )
 from services.platform.errors import InputError
+from services.platform.input_model import InputModel
 
 #: Bump when the evaluation of a design changes (model or formula): part of scenario_key, so
 #: cached designs of an older problem are not reused.
@@ -95,7 +96,7 @@ Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Probability = Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)]
 
 
-class StrictModel(BaseModel):
+class StrictModel(InputModel):
     model_config = ConfigDict(extra="forbid")
 
 
@@ -113,8 +114,8 @@ class TankWall(StrictModel):
 
 
 class SpacecraftSpec(StrictModel):
-    mass_kg: Annotated[float, Field(gt=0, le=1e5, allow_inf_nan=False)] = 2000.0
-    density_kg_m3: Annotated[float, Field(gt=0, le=1e4, allow_inf_nan=False)] = 100.0
+    mass_kg: Annotated[float, Field(ge=0.1, le=1e5, allow_inf_nan=False)] = 2000.0
+    density_kg_m3: Annotated[float, Field(ge=1, le=1e4, allow_inf_nan=False)] = 100.0
     wall: TankWall = TankWall()
 
     @property
@@ -167,10 +168,12 @@ def _unique(values: list) -> list:
 
 
 class DesignSpaceSpec(StrictModel):
-    materials: Annotated[list[str], Field(min_length=1)] = list(DEFAULT_MATERIALS)
+    materials: Annotated[list[str], Field(min_length=1, json_schema_extra={"uniqueItems": True})
+                         ] = list(DEFAULT_MATERIALS)
     tanks: IntRange = IntRange()
     thickness_mm: ThicknessRange = ThicknessRange()
-    shapes: Annotated[list[Literal["sphere", "cylinder"]], Field(min_length=1)] = list(SHAPES)
+    shapes: Annotated[list[Literal["sphere", "cylinder"]],
+                      Field(min_length=1, json_schema_extra={"uniqueItems": True})] = list(SHAPES)
 
     _u = field_validator("materials", "shapes")(_unique)
 
@@ -178,7 +181,9 @@ class DesignSpaceSpec(StrictModel):
 class OptimiserSpec(StrictModel):
     """NSGA-II settings (MODELS.md 6.5 reference defaults); carried, consumed by the optimiser."""
 
-    population: Annotated[int, Field(ge=4, le=10_000)] = 80
+    population: Annotated[int, Field(ge=4, le=10_000, multiple_of=4, description=(
+        "a multiple of 4: DEAP's selTournamentDCD selects len(population) individuals four at "
+        "a time"))] = 80
     generations: Annotated[int, Field(ge=1, le=10_000)] = 60
     crossover_probability: Probability = 0.9
     mutation_probability: Probability = 0.05
@@ -186,13 +191,6 @@ class OptimiserSpec(StrictModel):
     eta_crossover: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 20.0
     eta_mutation: Annotated[float, Field(gt=0, le=1000, allow_inf_nan=False)] = 20.0
 
-    @field_validator("population")
-    @classmethod
-    def _multiple_of_four(cls, value: int) -> int:
-        if value % 4:
-            raise ValueError("population must be a multiple of 4 (DEAP selTournamentDCD "
-                             "selects len(population) individuals four at a time)")
-        return value
 
 
 class ReentrySpec(StrictModel):
@@ -443,8 +441,11 @@ def _fit_errors(scenario: Scenario) -> list[tuple[tuple, str]]:
     side = sc.spacecraft.side_m
     half = side / 2 - sc.spacecraft.wall.thickness_mm / 1e3
     m = sc.mission
-    volume = mission_budget(sc.spacecraft.mass_kg, side * side, sc.orbit.altitude_km,
-                            m.lifetime_years, m.parameters()).tank_volume_m3
+    try:
+        volume = mission_budget(sc.spacecraft.mass_kg, side * side, sc.orbit.altitude_km,
+                                m.lifetime_years, m.parameters()).tank_volume_m3
+    except OrbitNotMaintainable as exc:
+        return [(("orbit", "altitude_km"), str(exc))]
     t = sc.design_space.thickness_mm.min / 1e3
     best = math.inf
     for n in range(sc.design_space.tanks.min, sc.design_space.tanks.max + 1):

@@ -1,0 +1,152 @@
+"""Every model input the request schema allows is either refused (422: the schema's rules or
+the gateway's checks) or runs to finite results: no schema-valid input fails in a worker with an
+arithmetic error, and none completes with NaN or an infinity in its result. (One outcome the
+gateway cannot foresee without flying the trajectory: a re-entry that does not reach its
+break-up altitude within ``max_time_s``; the job fails saying so.)
+
+The inputs are drawn (by schemathesis) from the request bodies of openapi/openapi.json, so a
+bound missing from the published schema shows up here as a failing example.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+import schemathesis
+from hypothesis import HealthCheck, assume, given, note, settings, strategies as st
+from pydantic import ValidationError
+
+from models.materials import builtin_materials
+from services.analyses.mission import (MissionBudgetRequest, MissionSweepRequest,
+                                       budget_response, check_mission_sweep, run_mission_sweep)
+from services.analyses.reentry_schema import ReentryConfig, check_reentry_config
+from services.analyses.survivability_schema import (SurvivabilityRequest,
+                                                    check_survivability_request)
+from services.platform.errors import InputError
+
+MATERIALS = {m.name: m for m in builtin_materials()}
+OPENAPI = schemathesis.openapi.from_path(Path(__file__).parents[4] / "openapi" / "openapi.json")
+PROPERTY = settings(max_examples=40, deadline=None, derandomize=True,
+                    suppress_health_check=list(HealthCheck))
+
+
+def documents(path: str) -> st.SearchStrategy[dict]:
+    """Request bodies of ``POST path`` that its schema allows."""
+    return OPENAPI[path]["POST"].as_strategy().map(lambda case: case.body)
+
+
+def finite_json(result) -> str:
+    """The result as stored: JSON without NaN or Infinity tokens (raises ValueError)."""
+    note(f"result: {result!r:.2000}")
+    return json.dumps(result, allow_nan=False, default=float)
+
+
+def accepted(model, document, check=None):
+    """The request the gateway accepts from ``document``, or None when it refuses it."""
+    note(f"document: {json.dumps(document)}")
+    try:
+        request = model.model_validate(document)
+        if check is not None:
+            check(request, MATERIALS)
+    except (ValidationError, InputError):
+        return None
+    return request
+
+
+@PROPERTY
+@given(documents("/v1/mission-budgets"))
+def test_every_accepted_mission_budget_is_finite(document):
+    request = accepted(MissionBudgetRequest, document)
+    assume(request is not None)
+    try:
+        result = budget_response(request)
+    except InputError:  # the gateway's 422
+        return
+    finite_json(result)
+
+
+@PROPERTY
+@given(documents("/v1/sweeps"))
+def test_every_accepted_mission_sweep_is_finite(document):
+    request = accepted(MissionSweepRequest, document, lambda r, _: check_mission_sweep(r))
+    assume(request is not None and request.size <= 200)
+    finite_json(run_mission_sweep(request))
+
+
+@PROPERTY
+@given(documents("/v1/survivability-analyses"))
+def test_every_accepted_survivability_analysis_is_finite(document):
+    from services.analyses.survivability import run_survivability
+
+    request = accepted(SurvivabilityRequest, document, check_survivability_request)
+    assume(request is not None and len(request.components) <= 20)
+    finite_json(run_survivability(request, MATERIALS))
+
+
+@pytest.fixture(scope="module")
+def population():
+    from services.analyses.casualty import deployment_population
+    from services.platform.settings import Settings
+
+    return deployment_population(Settings())
+
+
+SHAPE_DIMENSIONS = {"sphere": ["radius_m"], "cylinder": ["radius_m", "length_m"],
+                    "box": ["length_m", "width_m", "height_m"],
+                    "flat_plate": ["length_m", "width_m"]}
+
+
+@st.composite
+def reentry_documents(draw) -> dict:
+    """Re-entry bodies the schema allows, with each object made of a known material, the first
+    the root of a tree, each with the dimensions of its shape (rules that the schema does not
+    hold, so that accepted configurations are drawn often enough)."""
+    document = draw(documents("/v1/reentry-analyses"))
+    names = sorted(MATERIALS)
+    for k, obj in enumerate(document.get("objects", [])[:6]):
+        obj.update(id=k + 1, material=draw(st.sampled_from(names)),
+                   parent=draw(st.integers(1, k)) if k else None)
+        for name in SHAPE_DIMENSIONS[obj["shape"]]:
+            obj.setdefault(name, draw(st.floats(1e-3, 100)))
+        if obj["shape"] != "flat_plate":
+            obj.pop("panel_type", None)
+        if not k:
+            obj.update(quantity=1)
+            obj.setdefault("mass_kg", draw(st.floats(1e-3, 1e6)))
+    document["objects"] = document.get("objects", [])[:6]
+    document.pop("lmf_object_ids", None)
+    return document
+
+
+@settings(PROPERTY, max_examples=20)  # each runs the demise model
+@given(document=reentry_documents())
+def test_every_accepted_reentry_analysis_is_finite(population, document):
+    from services.analyses.casualty import check_casualty_inputs
+    from services.analyses.reentry import run_reentry
+
+    def gateway_checks(config, materials):  # as api.routes.casualty.checker
+        check_reentry_config(config, materials)
+        check_casualty_inputs(config, population)
+
+    config = accepted(ReentryConfig, document, gateway_checks)
+    assume(config is not None)
+    try:
+        result = run_reentry(config, MATERIALS, population)
+    except RuntimeError as exc:
+        # a trajectory that does not come down to break-up within options.max_time_s (or at
+        # all, from a high initial state): the job fails with this reason; no arithmetic error
+        assert "without reaching the break-up altitude" in str(exc)
+        return
+    finite_json(result)
+
+
+def test_a_result_with_nan_or_infinity_fails_its_job_naming_where():
+    from services.analyses.runner import check_finite
+
+    check_finite({"pnp": 0.5, "faces": [{"impacts": 1e308}], "note": None})
+    with pytest.raises(ValueError, match=r"nan at result.faces\[1\].impacts"):
+        check_finite({"faces": [{"impacts": 1.0}, {"impacts": float("nan")}]})
+    with pytest.raises(ValueError, match="inf at result.pnp"):
+        check_finite({"pnp": float("inf")})
