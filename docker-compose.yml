@@ -141,6 +141,9 @@ services:
       <<: *demisurv-env
       DEMISURV_TEST_POSTGRES_URL: postgresql+psycopg://demisurv:demisurv@postgres:5432/postgres
       DEMISURV_TEST_REDIS_URL: redis://redis:6379/15
+      # the suite's own processes decide authentication (tests/integration/test_auth.py turns
+      # it on); the stack's DEMISURV_AUTH would make every other test's request a 401
+      DEMISURV_AUTH: "false"
     depends_on:
       postgres:
         condition: service_healthy

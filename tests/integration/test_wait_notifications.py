@@ -26,8 +26,9 @@ WAITERS = 300
 @pytest.fixture
 def settings(postgres_url, tmp_path):
     upgrade(postgres_url)
+    # auth off whatever the environment says (the compose stack's test container has it on)
     return Settings(database_url=postgres_url, broker_url="redis://127.0.0.1:1/0",
-                    data_dir=tmp_path, max_wait_s=60)
+                    data_dir=tmp_path, max_wait_s=60, auth=False)
 
 
 def new_jobs(settings, n):
@@ -134,7 +135,8 @@ def test_beyond_the_cap_a_request_is_answered_at_once_without_preference_applied
 
 def test_without_notifications_a_waiter_polls_and_still_sees_its_job_finish(tmp_path):
     # SQLite (embedded mode): no LISTEN/NOTIFY, the polling fallback
-    settings = Settings(data_dir=tmp_path, database_url=None, broker_url="filesystem://")
+    settings = Settings(data_dir=tmp_path, database_url=None, broker_url="filesystem://",
+                        auth=False)
     upgrade(settings.sqlalchemy_url)
     [job_id] = new_jobs(settings, 1)
 
