@@ -43,10 +43,14 @@ SCENARIO = json.loads((ROOT / "examples/optimisation/reference.json").read_text(
 SWEEP_THICKNESSES = 91
 
 
-def _optimise(base: str) -> tuple[dict, float]:
+def optimise_through(base: str, scenario: dict = SCENARIO) -> tuple[dict, float]:
+    """POST the scenario, wait until it ends; its job and the wall time. Raises unless it
+    completed."""
     with httpx.Client(base_url=base, timeout=60) as client:
         started = time.perf_counter()
-        location = client.post("/v1/optimisations", json=SCENARIO).headers["location"]
+        response = client.post("/v1/optimisations", json=scenario)
+        response.raise_for_status()
+        location = response.headers["location"]
         while True:
             job = client.get(location, headers={"Prefer": "wait=5"}).json()
             if job["status"] in ("completed", "failed", "cancelled"):
@@ -85,11 +89,11 @@ def _stack_run() -> tuple[dict, float, float, float, list[float], list[float]]:
     logs = tempfile.mkdtemp(prefix="demisurv-bench-workers-")
     with backing_services() as (env, backing), gateway(env) as base:
         with workers(env, 2, logs):
-            job, wall = _optimise(base)
+            job, wall = optimise_through(base)
         with workers(env | FREE, 2, logs):
-            free = [_optimise(base)[0]["id"] for _ in range(FREE_RUNS)]
+            free = [optimise_through(base)[0]["id"] for _ in range(FREE_RUNS)]
         with workers(env | SPLIT, 2, logs):
-            split = [_optimise(base)[0]["id"]]
+            split = [optimise_through(base)[0]["id"]]
         engine = create_engine(env["DEMISURV_DATABASE_URL"])
         with engine.connect() as c:
             created = dict(c.execute(text(

@@ -14,39 +14,22 @@ from __future__ import annotations
 
 import json
 import tempfile
-import time
 from pathlib import Path
 
-import httpx
 from sqlalchemy import create_engine, text
 
+from benchmarks.bench_optimisation import optimise_through
 from benchmarks.stack import backing_services, gateway, workers
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = json.loads((ROOT / "examples/optimisation/robust.json").read_text())
 
 
-def _optimise(base: str) -> tuple[dict, float]:
-    with httpx.Client(base_url=base, timeout=60) as client:
-        started = time.perf_counter()
-        response = client.post("/v1/optimisations", json=SCENARIO)
-        response.raise_for_status()
-        location = response.headers["location"]
-        while True:
-            job = client.get(location, headers={"Prefer": "wait=5"}).json()
-            if job["status"] in ("completed", "failed", "cancelled"):
-                break
-        wall = time.perf_counter() - started
-    if job["status"] != "completed":
-        raise RuntimeError(f"the robust optimisation ended {job['status']}: {job['error']}")
-    return job, wall
-
-
 def run() -> list[dict]:
     logs = tempfile.mkdtemp(prefix="demisurv-bench-robust-")
     with backing_services() as (env, backing), gateway(env) as base:
         with workers(env, 2, logs):
-            job, wall = _optimise(base)
+            job, wall = optimise_through(base, SCENARIO)
         engine = create_engine(env["DEMISURV_DATABASE_URL"])
         with engine.connect() as c:
             model = dict(c.execute(text(
