@@ -45,8 +45,9 @@ def stack(tmp_path_factory):
         yield s
 
 
-def swap(stack, queue, **env):
-    """Replace the worker of ``queue`` by one with ``env`` added (DEMISURV_ names)."""
+def swap(stack, queue, ready=True, **env):
+    """Replace the worker of ``queue`` by one with ``env`` added (DEMISURV_ names); with
+    ``ready``, wait until it consumes."""
     name = f"worker-{queue}"
     old = stack.processes.pop(name, None)
     if old is not None:
@@ -55,8 +56,9 @@ def swap(stack, queue, **env):
     beat = ["--beat"] if queue == "orchestrator" else []
     worker = spawn(f"{name}-{time.monotonic_ns()}", [DEMISURV, "worker", "--queues", queue,
                                                      "--name", name] + beat, full, stack.logdir)
-    wait_until(lambda: " ready." in worker.text(), 90, f"{name} ready", [worker])
     stack.processes[name] = worker
+    if ready:
+        wait_until(lambda: " ready." in worker.text(), 90, f"{name} ready", [worker])
     return worker
 
 
@@ -198,8 +200,8 @@ def test_a_task_that_kills_its_worker_every_time_fails_its_job_with_the_reason(
             assert time.monotonic() < deadline, "the job neither failed nor finished"
             worker = stack.processes[f"worker-{queue}"]
             if worker.popen.poll() is not None:  # restart it, as compose's restart policy does
-                deaths += 1
-                swap(stack, queue, test_fault=f"kill:{unit}")
+                deaths += 1  # (without waiting: the poison message may kill it as it starts)
+                swap(stack, queue, ready=False, test_fault=f"kill:{unit}")
             time.sleep(0.2)
         time.sleep(1)
         deaths += stack.processes[f"worker-{queue}"].popen.poll() is not None  # the last one
