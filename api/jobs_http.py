@@ -222,7 +222,7 @@ async def check_against_materials(settings: Settings, check, body, principal: Pr
 def scenario_checker(settings: Settings):
     """:func:`check_scenario` with this deployment's limit of samples per design and
     population (a tank scenario's uncertainty block)."""
-    from services.analyses.casualty import deployment_population
+    from services.analyses.casualty.risk import deployment_population
     from services.optimisation.scenario import check_scenario
 
     def check(scenario, table) -> None:

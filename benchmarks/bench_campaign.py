@@ -32,9 +32,9 @@ MANY = {"DEMISURV_CAMPAIGN_CHUNK_S": "1e-9", "DEMISURV_CAMPAIGN_MAX_CHUNKS": "20
 def _single_sample_ms() -> float:
     from models.casualty.population import default_grid
     from models.materials import material_table
-    from services.analyses.campaign import prepare, sample_record
-    from services.analyses.campaign_sampling import sample_values
-    from services.analyses.campaign_schema import CampaignConfig
+    from services.analyses.campaign.run import prepare, sample_record
+    from services.analyses.campaign.sampling import sample_values
+    from services.analyses.campaign.schema import CampaignConfig
 
     campaign = prepare(CampaignConfig.model_validate(CONFIG), material_table(), default_grid(),
                        100000)

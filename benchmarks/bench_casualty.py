@@ -14,9 +14,9 @@ from benchmarks.stack import backing_services, gateway, workers
 from benchmarks.timing import median_seconds
 from models.casualty.population import default_grid
 from models.materials import material_table
-from services.analyses.casualty import casualty_risk
-from services.analyses.reentry import run_reentry
-from services.analyses.reentry_schema import CasualtyConfig
+from services.analyses.casualty.risk import casualty_risk
+from services.analyses.reentry.run import run_reentry
+from services.analyses.reentry.schema import CasualtyConfig
 from services.optimisation.design import Design
 from services.optimisation.problem import design_layout, evaluate_demise, problem_context
 from services.optimisation.scenario import Scenario

@@ -72,9 +72,9 @@ def _emit_analysis(outcome, plot_path: str | None) -> None:
 
 
 def cmd_reentry(args: argparse.Namespace) -> int:
-    from services.analyses.casualty import check_casualty_inputs
+    from services.analyses.casualty.risk import check_casualty_inputs
     from services.analyses.runner import analyse_reentry
-    from services.analyses.reentry_schema import ReentryConfig, check_reentry_config, parse_reentry_csv
+    from services.analyses.reentry.schema import ReentryConfig, check_reentry_config, parse_reentry_csv
 
     text = sys.stdin.read() if args.file in (None, "-") else open(args.file).read()
     if (args.file or "").lower().endswith(".csv") or not text.lstrip().startswith("{"):
@@ -95,7 +95,7 @@ def cmd_reentry(args: argparse.Namespace) -> int:
 
 
 def _population():
-    from services.analyses.casualty import deployment_population
+    from services.analyses.casualty.risk import deployment_population
     from services.platform.settings import get_settings
 
     try:
@@ -105,8 +105,8 @@ def _population():
 
 
 def cmd_casualty(args: argparse.Namespace) -> int:
-    from services.analyses.casualty import check_casualty_inputs
-    from services.analyses.reentry_schema import CasualtyConfig, check_reentry_config
+    from services.analyses.casualty.risk import check_casualty_inputs
+    from services.analyses.reentry.schema import CasualtyConfig, check_reentry_config
     from services.analyses.runner import assess_casualty
 
     config = validate(CasualtyConfig, read_json(args.file))
@@ -126,7 +126,7 @@ def cmd_casualty(args: argparse.Namespace) -> int:
 
 def cmd_survivability(args: argparse.Namespace) -> int:
     from services.analyses.runner import analyse_survivability
-    from services.analyses.survivability_schema import SurvivabilityRequest, check_survivability_request
+    from services.analyses.survivability.schema import SurvivabilityRequest, check_survivability_request
 
     request = validate(SurvivabilityRequest, read_json(args.file))
     table = _materials()
@@ -138,8 +138,8 @@ def cmd_survivability(args: argparse.Namespace) -> int:
 def cmd_ble(args: argparse.Namespace) -> int:
     from pydantic import TypeAdapter
 
-    from services.analyses.survivability import critical_diameter
-    from services.analyses.survivability_schema import BleRequest
+    from services.analyses.survivability.run import critical_diameter
+    from services.analyses.survivability.schema import BleRequest
 
     adapter = TypeAdapter(BleRequest)
     try:
@@ -308,9 +308,9 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     document = _campaign_document(args)
     if not args.local:
         return _campaign_remote(args, document)
-    from services.analyses.campaign import prepare, run_local
-    from services.analyses.campaign_schema import CampaignConfig
-    from services.analyses.casualty import check_casualty_inputs
+    from services.analyses.campaign.run import prepare, run_local
+    from services.analyses.campaign.schema import CampaignConfig
+    from services.analyses.casualty.risk import check_casualty_inputs
     from services.platform.settings import get_settings
 
     config = validate(CampaignConfig, document)
@@ -497,10 +497,10 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 
 def _study_local(args: argparse.Namespace) -> int:
-    from services.optimisation.study import StudyRequest, check_cells, expand, study_axes
-    from services.optimisation.study_local import run_study_local
-    from services.optimisation.study_plots import PLOTS, study_figure
-    from services.optimisation.study_summary import fronts_zip, summary_csv
+    from services.optimisation.study.schema import StudyRequest, check_cells, expand, study_axes
+    from services.optimisation.study.local import run_study_local
+    from services.optimisation.study.plots import PLOTS, study_figure
+    from services.optimisation.study.summary import fronts_zip, summary_csv
     from services.platform.settings import get_settings
 
     request = validate(StudyRequest, read_json(args.file))

@@ -16,7 +16,7 @@ import numpy as np
 from scipy import integrate
 
 from models.casualty import latitude, population
-from services.analyses.casualty import BAND_EDGES_DEG, effective_density
+from services.analyses.casualty.risk import BAND_EDGES_DEG, effective_density
 from validation.common import read_json
 from validation.report import row, section, table
 

@@ -3,7 +3,7 @@
 Its stainless steel propellant tank, titanium pressurant sphere and thrust chamber reached the
 ground in Texas. The configuration (``data/delta2_1997.json``: every dimension with its
 source or marked as an assumption) is run through the re-entry service
-(services.analyses.reentry.run_reentry); the check is that the model predicts each object's
+(services.analyses.reentry.run.run_reentry); the check is that the model predicts each object's
 survival, with the retained mass and impact energy reported.
 """
 
@@ -12,8 +12,8 @@ from __future__ import annotations
 import math
 
 from models.materials import material_table
-from services.analyses.reentry import run_reentry
-from services.analyses.reentry_schema import ReentryConfig
+from services.analyses.reentry.run import run_reentry
+from services.analyses.reentry.schema import ReentryConfig
 from validation.common import read_json
 from validation.report import QUALITATIVE, row, section, table
 

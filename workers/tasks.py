@@ -9,7 +9,8 @@ from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_RE
                                       KIND_SURVIVABILITY, TRANSIENT_ERRORS, compute_casualty,
                                       compute_mission_sweep, compute_reentry,
                                       compute_survivability, guarded, run_job)
-from services.analyses import campaign_jobs, reconcile as job_reconciler
+from services.analyses import reconcile as job_reconciler
+from services.analyses.campaign import jobs as campaign_jobs
 from services.optimisation import evaluation, orchestrator, reconcile as reconciler
 from services.platform import dispatch, leases, queue, retention
 from services.platform.db import session_scope

@@ -13,10 +13,10 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource,
                            job_page, job_response, requested_wait, submit, wait_for,
                            within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
-from services.analyses.campaign_records import StoredRecords, samples_csv
-from services.analyses.campaign_progress import live_progress
-from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig, check_campaign_config
-from services.analyses.casualty import check_casualty_inputs, deployment_population
+from services.analyses.campaign.records import StoredRecords, samples_csv
+from services.analyses.campaign.progress import live_progress
+from services.analyses.campaign.schema import KIND_CAMPAIGN, CampaignConfig, check_campaign_config
+from services.analyses.casualty.risk import check_casualty_inputs, deployment_population
 from services.platform import jobs
 from services.platform.db import session_scope
 from services.platform.queue import CAMPAIGN_STEP, send

@@ -9,8 +9,8 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource,
                            PreferHeader, artifact, check_against_materials, completed_result,
                            job_page, requested_wait, respond, submit, within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
-from services.analyses.casualty import check_casualty_inputs, deployment_population
-from services.analyses.reentry_schema import CasualtyConfig, check_reentry_config
+from services.analyses.casualty.risk import check_casualty_inputs, deployment_population
+from services.analyses.reentry.schema import CasualtyConfig, check_reentry_config
 from services.analyses.runner import KIND_CASUALTY
 
 router = APIRouter(prefix="/v1/casualty-assessments", tags=["demise"])

@@ -10,7 +10,7 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource,
 from api.problems import JOB_PROBLEM_RESPONSES
 from api.routes.casualty import checker
 from services.analyses.runner import KIND_REENTRY
-from services.analyses.reentry_schema import ReentryConfig
+from services.analyses.reentry.schema import ReentryConfig
 
 router = APIRouter(prefix="/v1/reentry-analyses", tags=["demise"])
 

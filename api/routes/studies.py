@@ -18,9 +18,9 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHea
                            json_or_csv, page_links, requested_wait, scenario_checker,
                            within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
-from services.optimisation import study_jobs
-from services.optimisation.study import Cell, StudyRequest, check_cells, expand
-from services.optimisation.study_summary import fronts_zip, summary_csv
+from services.optimisation.study import jobs as study_jobs
+from services.optimisation.study.schema import Cell, StudyRequest, check_cells, expand
+from services.optimisation.study.summary import fronts_zip, summary_csv
 from services.platform import dispatch
 from services.platform.db import session_scope
 from services.platform.idempotency import (IdempotencyKeyReused, created_by, forget,
@@ -240,7 +240,7 @@ def get_summary(study_id: str, session: SessionDep, principal: PrincipalDep,
                     "material, shape, tank count); .png or .svg",
             responses={**NOT_DONE, 200: {"content": {"image/png": {}, "image/svg+xml": {}}}})
 def get_plot(study_id: str, name: str, session: SessionDep, principal: PrincipalDep) -> Response:
-    from services.optimisation.study_plots import PLOTS, study_figure  # matplotlib: on demand
+    from services.optimisation.study.plots import PLOTS, study_figure  # matplotlib: on demand
 
     stem, _, fmt = name.rpartition(".")
     if stem not in PLOTS or fmt not in PLOT_FORMATS:

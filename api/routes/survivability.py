@@ -9,7 +9,7 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, JobPage, JobResource,
                            requested_wait, respond, submit, within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.analyses.runner import KIND_SURVIVABILITY
-from services.analyses.survivability_schema import SurvivabilityRequest, check_survivability_request
+from services.analyses.survivability.schema import SurvivabilityRequest, check_survivability_request
 
 router = APIRouter(prefix="/v1/survivability-analyses", tags=["survivability"])
 

@@ -120,8 +120,8 @@ def analyse_reentry(config, materials: Mapping[str, Material], grid, plot: bool 
     """The demise model on a checked configuration, with its ground risk on the population
     ``grid``; with ``plot`` the trajectories are sampled for the plot, and kept in the result
     only when the configuration asked for them."""
-    from services.analyses.reentry import run_reentry
-    from services.analyses.reentry_plot import trajectory_png
+    from services.analyses.reentry.run import run_reentry
+    from services.analyses.reentry.plot import trajectory_png
 
     if not plot:
         return Outcome(run_reentry(config, materials, grid))
@@ -136,8 +136,8 @@ def analyse_survivability(request, materials: Mapping[str, Material],
                           plot: bool = True) -> Outcome:
     """The survivability model on a checked request; with ``plot`` the flux elements are kept
     for the plot, and in the result only when the request asked for them."""
-    from services.analyses.survivability import run_survivability
-    from services.analyses.survivability_plot import flux_png
+    from services.analyses.survivability.run import run_survivability
+    from services.analyses.survivability.plot import flux_png
 
     if not plot:
         return Outcome(run_survivability(request, materials))
@@ -151,8 +151,8 @@ def analyse_survivability(request, materials: Mapping[str, Material],
 
 def compute_reentry(job_input: dict, materials: Mapping[str, Material],
                     _report: Callable[[dict], None], settings: Settings) -> Outcome:
-    from services.analyses.casualty import deployment_population
-    from services.analyses.reentry_schema import ReentryConfig, check_reentry_config
+    from services.analyses.casualty.risk import deployment_population
+    from services.analyses.reentry.schema import ReentryConfig, check_reentry_config
 
     config = ReentryConfig.model_validate(job_input)
     check_reentry_config(config, materials)
@@ -162,9 +162,9 @@ def compute_reentry(job_input: dict, materials: Mapping[str, Material],
 def assess_casualty(config, materials: Mapping[str, Material], grid) -> Outcome:
     """The casualty assessment of a checked configuration: ``report.json`` is the result,
     ``report.html`` the compliance report beside it."""
-    from services.analyses.casualty import assessment_document
-    from services.analyses.casualty_report import report_html
-    from services.analyses.reentry import run_reentry
+    from services.analyses.casualty.risk import assessment_document
+    from services.analyses.casualty.report import report_html
+    from services.analyses.reentry.run import run_reentry
 
     assessment = assessment_document(run_reentry(config, materials, grid))
     return Outcome(assessment, artifacts={"report.html": ("text/html; charset=utf-8",
@@ -173,8 +173,8 @@ def assess_casualty(config, materials: Mapping[str, Material], grid) -> Outcome:
 
 def compute_casualty(job_input: dict, materials: Mapping[str, Material],
                      _report: Callable[[dict], None], settings: Settings) -> Outcome:
-    from services.analyses.casualty import check_casualty_inputs, deployment_population
-    from services.analyses.reentry_schema import CasualtyConfig, check_reentry_config
+    from services.analyses.casualty.risk import check_casualty_inputs, deployment_population
+    from services.analyses.reentry.schema import CasualtyConfig, check_reentry_config
 
     config = CasualtyConfig.model_validate(job_input)
     grid = deployment_population(settings)
@@ -185,7 +185,7 @@ def compute_casualty(job_input: dict, materials: Mapping[str, Material],
 
 def compute_survivability(job_input: dict, materials: Mapping[str, Material],
                           _report: Callable[[dict], None], _settings: Settings) -> Outcome:
-    from services.analyses.survivability_schema import SurvivabilityRequest, check_survivability_request
+    from services.analyses.survivability.schema import SurvivabilityRequest, check_survivability_request
 
     request = SurvivabilityRequest.model_validate(job_input)
     check_survivability_request(request, materials)

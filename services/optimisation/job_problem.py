@@ -7,7 +7,7 @@ from collections.abc import Iterable
 
 from sqlalchemy.orm import Session
 
-from services.analyses.casualty import deployment_population
+from services.analyses.casualty.risk import deployment_population
 from services.optimisation import optimiser, problem
 from services.optimisation.design import Design, decoder, variable_bounds
 from services.optimisation.job_input import KIND_DESIGN_SWEEP

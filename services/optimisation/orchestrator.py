@@ -35,7 +35,7 @@ from services.optimisation.design_cache import halves, score_of, scores
 from services.optimisation.job_input import KIND_DESIGN_SWEEP
 from services.optimisation.job_problem import JobProblem, job_problem
 from services.optimisation.results import front_of, hypervolume_of
-from services.optimisation.study_jobs import release
+from services.optimisation.study.jobs import release
 from services.platform import jobs
 from services.platform.db import session_scope
 from services.platform.orm import (FINAL_STATUSES, EvaluationTask, Job, JSONType,

@@ -91,9 +91,9 @@ from models.survivability.penetration import component_penetration
 from models.tanks import TankLayout, tank_layout
 from models.casualty.assessment import M2_PER_KM2
 from models.casualty.population import PopulationGrid, default_grid
-from services.analyses.casualty import effective_density
+from services.analyses.casualty.risk import effective_density
 from services.analyses.provenance import demise_provenance, survivability_provenance
-from services.analyses.survivability import build_environment
+from services.analyses.survivability.run import build_environment
 from services.optimisation.design import Design
 from services.optimisation.robust import robust_demise, sample_flights
 from services.optimisation.scenario import (PROBLEM_VERSION, Scenario, canonical_json,

@@ -11,7 +11,7 @@ from __future__ import annotations
 from sqlalchemy import or_, select
 
 from services.optimisation.job_input import KINDS
-from services.optimisation.study_jobs import release, releasable
+from services.optimisation.study.jobs import release, releasable
 from services.platform import leases
 from services.platform.db import session_scope
 from services.platform.jobs import fail_job

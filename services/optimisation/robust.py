@@ -4,7 +4,7 @@ of the scenario's uncertainty block, and the statistics over them.
 Every design meets the same N samples (common random numbers, :mod:`.uncertainty`), so what
 the samples share is computed once per scenario and process (:func:`sample_flights`): each
 sample's values applied to the scenario's spacecraft configuration as a campaign applies them
-(:func:`services.analyses.campaign_schema.apply_values`), its material table, its parent phase
+(:func:`services.analyses.campaign.schema.apply_values`), its material table, its parent phase
 to main break-up (:func:`models.demise.simulation.simulate_parent`, which does not depend on
 the tanks) and the population density its debris meets. A design then costs one compiled tank
 trajectory per sample (:func:`models.demise.simulation.fly_fragment_cached`, as
@@ -17,10 +17,10 @@ Statistics (:func:`robust_demise`), over the N samples:
 
 * ``demise_probability``: the fraction in which every tank demises (the n tanks are identical
   and share one trajectory: the tank fragment is demised), with its 95 % Wilson interval
-  (:func:`services.analyses.campaign_statistics.wilson_interval`);
+  (:func:`services.analyses.campaign.statistics.wilson_interval`);
 * ``casualty_expectation``: the tanks' E_c (their casualty area times the sample's effective
   population density, 0 when they demise): mean, median, 95th percentile (linear
-  interpolation, :func:`services.analyses.campaign_statistics.summary`), min, max;
+  interpolation, :func:`services.analyses.campaign.statistics.summary`), min, max;
   ``casualty_expectation_p95`` with its distribution-free 95 % interval (order statistics
   x_(r) <= q_0.95 < x_(s), r and s the binomial(N, 0.95) 2.5 % and 97.5 % quantiles; the upper
   end is None when N is too small to bound it, below 72 samples); the probability that E_c
@@ -42,12 +42,12 @@ from models.demise import coefficients as C
 from models.demise.simulation import FlightContext, ParentPhase, fly_fragment_cached, simulate_parent
 from models.materials import Material
 from models.tanks import TankLayout
-from services.analyses import campaign_statistics as S
-from services.analyses.campaign import EC_LIMIT
-from services.analyses.campaign_schema import apply_values
-from services.analyses.casualty import band_population, impact_latitudes
-from services.analyses.reentry import build_spacecraft
-from services.analyses.reentry_schema import ObjectIn, ReentryConfig
+from services.analyses.campaign import statistics as S
+from services.analyses.campaign.run import EC_LIMIT
+from services.analyses.campaign.schema import apply_values
+from services.analyses.casualty.risk import band_population, impact_latitudes
+from services.analyses.reentry.run import build_spacecraft
+from services.analyses.reentry.schema import ObjectIn, ReentryConfig
 from services.optimisation.design import Design
 from services.optimisation.design_reentry import spacecraft_reentry_document, tank_object
 from services.optimisation.scenario import Scenario

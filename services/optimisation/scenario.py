@@ -13,9 +13,9 @@ Scenario (:class:`Scenario`, pydantic, ``extra="forbid"``, every field defaulted
      "optimiser": {"population": 80, "generations": 60, "crossover_probability": 0.9,
                    "mutation_probability": 0.05, "seed": 1, "eta_crossover": 20,
                    "eta_mutation": 20},
-     "reentry": {"initial_state": {MODELS.md 3.2 defaults, services.analyses.reentry_schema.InitialStateIn},
+     "reentry": {"initial_state": {MODELS.md 3.2 defaults, services.analyses.reentry.schema.InitialStateIn},
                  "breakup_altitude_km": 78},
-     "environment": {services.analyses.survivability_schema.EnvironmentSpec: "model": "builtin", ...},
+     "environment": {services.analyses.survivability.schema.EnvironmentSpec: "model": "builtin", ...},
      "placement": {"plane": "xy", "k2": 1.2},
      "sizing": {"safety_factor": 1.5},
      "constraints": {"min_pressure_mpa": null, "max_mass_ratio": null,
@@ -68,11 +68,11 @@ from models.mission import OrbitNotMaintainable, cube_side_m, mission_budget
 from models.survivability.penetration import ALPHA_MAX_DEG, D_P_MAX_M
 from models.tanks import (K2_POLYGON, MAX_TANKS, SAFETY_FACTOR, SHAPES, layout_violation,
                           tank_outer_radius, tank_positions)
-from services.analyses.campaign_schema import CorrelationIn, Method, UncertaintyIn
+from services.analyses.campaign.schema import CorrelationIn, Method, UncertaintyIn
 from services.analyses.mission import MAX_ALTITUDE_KM, MIN_ALTITUDE_KM, MissionConstants
-from services.analyses.reentry_schema import (BoxDiameter, InitialStateIn, coefficient_errors,
+from services.analyses.reentry.schema import (BoxDiameter, InitialStateIn, coefficient_errors,
                                              coefficient_overrides)
-from services.analyses.survivability_schema import (
+from services.analyses.survivability.schema import (
     EnvironmentSpec,
     OrbitSpec,
     PnpForm,
@@ -278,7 +278,7 @@ ROBUST_CONSTRAINTS = ("min_demise_probability", "max_casualty_expectation_p95")
 class UncertaintySpec(StrictModel):
     """Robust design: N sampled re-entries per design, the same N for every design (common
     random numbers: sample k's inputs depend only on (seed, k), as a campaign's). The
-    ``uncertainties`` and ``correlations`` are a campaign's (services.analyses.campaign_schema),
+    ``uncertainties`` and ``correlations`` are a campaign's (services.analyses.campaign.schema),
     their paths fields of each design's re-entry configuration
     (:func:`services.optimisation.design_reentry.design_reentry_document`), which the scenario's
     re-entry part fills: ``initial_state.<field>`` (``reentry.initial_state``),

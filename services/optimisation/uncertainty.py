@@ -2,11 +2,11 @@
 Imports no model kernel: the gateway validates with it.
 
 The block's ``uncertainties``, ``correlations``, ``samples``, ``seed`` and ``method`` are a
-campaign's (:class:`services.analyses.campaign_schema.CampaignConfig`) over the scenario's
+campaign's (:class:`services.analyses.campaign.schema.CampaignConfig`) over the scenario's
 spacecraft configuration (:func:`.design_reentry.spacecraft_reentry_document`), so the
 campaign's checks apply as they are (paths, distribution parameters, physical ranges, the
 configuration at each input's support ends), named ``uncertainty.<field>``; and the samples
-are the campaign's (:func:`services.analyses.campaign_sampling.sample_values`): sample k's
+are the campaign's (:func:`services.analyses.campaign.sampling.sample_values`): sample k's
 inputs depend only on (seed, k) (the Latin hypercube's also on N), the same for every design of
 every generation (common random numbers).
 
@@ -23,11 +23,11 @@ import numpy as np
 
 from models.casualty.population import PopulationGrid
 from models.materials import Material
-from services.analyses.campaign_sampling import sample_values
-from services.analyses.campaign_schema import (CampaignConfig, Input, check_campaign_config,
+from services.analyses.campaign.sampling import sample_values
+from services.analyses.campaign.schema import (CampaignConfig, Input, check_campaign_config,
                                                correlation_groups)
-from services.analyses.campaign_schema import checked_inputs as campaign_inputs
-from services.analyses.casualty import check_casualty_inputs
+from services.analyses.campaign.schema import checked_inputs as campaign_inputs
+from services.analyses.casualty.risk import check_casualty_inputs
 from services.optimisation.design_reentry import spacecraft_reentry_document
 from services.optimisation.scenario import Scenario, UncertaintySpec, robust_without_uncertainty
 from services.platform.errors import InputError

@@ -18,9 +18,9 @@ log = logging.getLogger(__name__)
 
 
 #: the modules that draw a job's figures (each imports matplotlib)
-FIGURE_MODULES = ("services.analyses.reentry_plot", "services.analyses.survivability_plot",
-                  "services.analyses.campaign_plots", "services.optimisation.plots",
-                  "services.optimisation.study_plots")
+FIGURE_MODULES = ("services.analyses.reentry.plot", "services.analyses.survivability.plot",
+                  "services.analyses.campaign.plots", "services.optimisation.plots",
+                  "services.optimisation.study.plots")
 
 
 def warm_up() -> float:

@@ -8,7 +8,7 @@ behind at most ``quota_running_jobs`` messages of each other key, whatever their
 generation at a time). ``quota_queued_jobs`` bounds each key's backlog in the database.
 
 A job the dispatcher holds is ``queued`` with ``dispatched_at`` NULL; a study's cells are
-released by their study (services.optimisation.study_jobs) and do not count here. A job is
+released by their study (services.optimisation.study.jobs) and do not count here. A job is
 sent (``dispatched_at`` set) when it is created, if its key is under its share; otherwise when
 one of the key's jobs finishes (:func:`release_after`, run by the tasks that finish jobs) or,
 should that release be lost, by the reconciler's beat (:func:`reconcile`).

@@ -90,7 +90,7 @@ class Job(Base):
 class Study(Base):
     """A parametric study: one optimisation job per cell (``jobs.study_id``). At most
     ``running_cells`` of its cells run at once: cells ``0 .. released - 1`` have been sent, the
-    others wait queued until a running one finishes (services.optimisation.study_jobs)."""
+    others wait queued until a running one finishes (services.optimisation.study.jobs)."""
 
     __tablename__ = "studies"
     __table_args__ = (Index("ix_studies_owner_created_at", "owner", "created_at"),)

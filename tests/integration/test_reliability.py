@@ -147,8 +147,8 @@ def test_a_broker_restart_losing_every_message_does_not_change_the_front(fragile
 
 
 def test_a_worker_killed_mid_study_does_not_change_the_summary(fragile_stack, tmp_path):
-    from services.optimisation.study import StudyRequest, expand
-    from services.optimisation.study_local import run_study_local
+    from services.optimisation.study.schema import StudyRequest, expand
+    from services.optimisation.study.local import run_study_local
 
     study = json.loads((ROOT / "examples/studies/small-study.json").read_text())
     study["base"]["optimiser"].update(population=16, generations=6, seed=303)

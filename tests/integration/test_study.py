@@ -13,7 +13,7 @@ import pytest
 
 from models.materials import material_table
 from services.optimisation.local import run_local
-from services.optimisation.study import StudyRequest, expand
+from services.optimisation.study.schema import StudyRequest, expand
 from tests.integration.conftest import DEMISURV, wait_until
 
 ROOT = Path(__file__).resolve().parents[2]

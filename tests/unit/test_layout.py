@@ -71,7 +71,7 @@ def test_importing_the_gateway_loads_no_numerical_kernel():
     kernels = [m for m in loaded if m.split(".")[0] in ("numba", "llvmlite", "deap")
                or (m.startswith("models.demise") and m not in PURE_DEMISE)
                or m in ("services.optimisation.problem", "services.optimisation.optimiser",
-                        "services.analyses.reentry", "services.analyses.survivability")]
+                        "services.analyses.reentry.run", "services.analyses.survivability.run")]
     assert not kernels, f"the gateway imported {kernels}"
     assert "api.routes.optimisations" in loaded  # the probe did load the routes
 

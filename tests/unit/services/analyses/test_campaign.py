@@ -10,11 +10,11 @@ import pytest
 
 from models.casualty import population
 from models.materials import material_table
-from services.analyses.campaign import prepare, result_document, run_local, run_samples
-from services.analyses.campaign_records import samples_csv
-from services.analyses.campaign_schema import CampaignConfig, apply_values
-from services.analyses.reentry import run_reentry
-from services.analyses.reentry_schema import ReentryConfig
+from services.analyses.campaign.run import prepare, result_document, run_local, run_samples
+from services.analyses.campaign.records import samples_csv
+from services.analyses.campaign.schema import CampaignConfig, apply_values
+from services.analyses.reentry.run import run_reentry
+from services.analyses.reentry.schema import ReentryConfig
 
 ROOT = Path(__file__).resolve().parents[4]
 
@@ -137,7 +137,7 @@ def test_the_result_is_computed_without_holding_the_records():
 
 
 def test_the_samples_csv_streams_every_sample_in_order(monkeypatch):
-    monkeypatch.setattr("services.analyses.campaign_records.CSV_PIECE_BYTES", 4096)
+    monkeypatch.setattr("services.analyses.campaign.records.CSV_PIECE_BYTES", 4096)
     c = campaign(samples=300)
     records = run_samples(c, 0, 300)
     result = result_document(c, records, "fixed")

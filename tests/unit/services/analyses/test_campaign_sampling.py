@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from services.analyses.campaign_sampling import BLOCK, correlate, sample_values, unit_block
-from services.analyses.campaign_schema import Input
+from services.analyses.campaign.sampling import BLOCK, correlate, sample_values, unit_block
+from services.analyses.campaign.schema import Input
 
 N = 4000
 

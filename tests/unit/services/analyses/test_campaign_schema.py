@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from models.materials import material_table
-from services.analyses.campaign_schema import (CampaignConfig, apply_values,
+from services.analyses.campaign.schema import (CampaignConfig, apply_values,
                                                check_campaign_config, expanded_set)
 from services.platform.errors import InputError, format_error
 

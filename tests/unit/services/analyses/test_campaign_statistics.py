@@ -5,7 +5,7 @@ import math
 
 import numpy as np
 
-from services.analyses.campaign_statistics import (clopper_pearson_interval, next_total,
+from services.analyses.campaign.statistics import (clopper_pearson_interval, next_total,
                                                    rank_correlations, summary,
                                                    wilson_interval)
 

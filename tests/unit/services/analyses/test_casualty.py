@@ -20,10 +20,10 @@ from models.casualty import latitude, population
 from models.casualty.assessment import casualty_areas, fragment_casualty_area
 from models.casualty.rules import casualty_probability, rules, verdicts
 from models.materials import material_table
-from services.analyses.casualty import (BAND_EDGES_DEG, check_casualty_inputs,
+from services.analyses.casualty.risk import (BAND_EDGES_DEG, check_casualty_inputs,
                                         ground_track_inclination_deg)
-from services.analyses.casualty_report import report_html
-from services.analyses.reentry_schema import CasualtyConfig
+from services.analyses.casualty.report import report_html
+from services.analyses.reentry.schema import CasualtyConfig
 from services.analyses.runner import assess_casualty
 from services.platform.errors import InputError
 
@@ -119,7 +119,7 @@ def test_bad_casualty_inputs_name_the_field(patch, loc):
 def test_an_inclination_outside_0_180_or_a_threshold_that_is_not_positive_is_refused(patch):
     doc = EXAMPLE | patch
     if "options" in patch:
-        from services.analyses.reentry_schema import check_reentry_config
+        from services.analyses.reentry.schema import check_reentry_config
         with pytest.raises(InputError) as info:
             check_reentry_config(CasualtyConfig.model_validate(doc), MATERIALS)
         assert info.value.errors[0][0] == ("options", "coefficients", "KE_HARMLESS")

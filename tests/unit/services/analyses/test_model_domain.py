@@ -21,8 +21,8 @@ from pydantic import ValidationError
 from models.materials import builtin_materials
 from services.analyses.mission import (MissionBudgetRequest, MissionSweepRequest,
                                        budget_response, check_mission_sweep, run_mission_sweep)
-from services.analyses.reentry_schema import ReentryConfig, check_reentry_config
-from services.analyses.survivability_schema import (SurvivabilityRequest,
+from services.analyses.reentry.schema import ReentryConfig, check_reentry_config
+from services.analyses.survivability.schema import (SurvivabilityRequest,
                                                     check_survivability_request)
 from services.platform.errors import InputError
 
@@ -78,7 +78,7 @@ def test_every_accepted_mission_sweep_is_finite(document):
 @PROPERTY
 @given(documents("/v1/survivability-analyses"))
 def test_every_accepted_survivability_analysis_is_finite(document):
-    from services.analyses.survivability import run_survivability
+    from services.analyses.survivability.run import run_survivability
 
     request = accepted(SurvivabilityRequest, document, check_survivability_request)
     assume(request is not None and len(request.components) <= 20)
@@ -87,7 +87,7 @@ def test_every_accepted_survivability_analysis_is_finite(document):
 
 @pytest.fixture(scope="module")
 def population():
-    from services.analyses.casualty import deployment_population
+    from services.analyses.casualty.risk import deployment_population
     from services.platform.settings import Settings
 
     return deployment_population(Settings())
@@ -123,8 +123,8 @@ def reentry_documents(draw) -> dict:
 @settings(PROPERTY, max_examples=20)  # each runs the demise model
 @given(document=reentry_documents())
 def test_every_accepted_reentry_analysis_is_finite(population, document):
-    from services.analyses.casualty import check_casualty_inputs
-    from services.analyses.reentry import run_reentry
+    from services.analyses.casualty.risk import check_casualty_inputs
+    from services.analyses.reentry.run import run_reentry
 
     def gateway_checks(config, materials):  # as api.routes.casualty.checker
         check_reentry_config(config, materials)

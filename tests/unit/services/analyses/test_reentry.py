@@ -12,9 +12,9 @@ from pydantic import ValidationError
 
 from models.materials import material_table
 from services.platform.errors import InputError
-from services.analyses.reentry import run_reentry
-from services.analyses.reentry_schema import ReentryConfig, check_reentry_config, parse_reentry_csv
-from services.analyses.reentry_plot import trajectory_png
+from services.analyses.reentry.run import run_reentry
+from services.analyses.reentry.schema import ReentryConfig, check_reentry_config, parse_reentry_csv
+from services.analyses.reentry.plot import trajectory_png
 
 EXAMPLES = Path(__file__).resolve().parents[4] / "examples" / "reentry"
 MATERIALS = material_table()

@@ -6,8 +6,8 @@ import copy
 import pytest
 
 from models.materials import material_table
-from services.analyses.reentry import run_reentry
-from services.analyses.reentry_schema import ReentryConfig, check_reentry_config, parse_reentry_csv
+from services.analyses.reentry.run import run_reentry
+from services.analyses.reentry.schema import ReentryConfig, check_reentry_config, parse_reentry_csv
 from services.platform.errors import InputError
 
 MATERIALS = material_table()

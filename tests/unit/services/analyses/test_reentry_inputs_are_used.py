@@ -6,8 +6,8 @@ from __future__ import annotations
 from input_fields import check_perturbations, leaf_paths, setter
 
 from models.materials import material_table
-from services.analyses.reentry import run_reentry
-from services.analyses.reentry_schema import ReentryConfig
+from services.analyses.reentry.run import run_reentry
+from services.analyses.reentry.schema import ReentryConfig
 
 MATERIALS = material_table()
 

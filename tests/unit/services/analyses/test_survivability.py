@@ -7,8 +7,8 @@ from pydantic import TypeAdapter, ValidationError
 
 from models.materials import material_table
 from services.platform.errors import InputError
-from services.analyses.survivability import critical_diameter, run_survivability
-from services.analyses.survivability_schema import (
+from services.analyses.survivability.run import critical_diameter, run_survivability
+from services.analyses.survivability.schema import (
     BleRequest,
     SurvivabilityRequest,
     check_survivability_request,
@@ -103,7 +103,7 @@ def test_user_environment_request_runs(tmp_path):
 
 
 def test_flux_png_is_a_png_image():
-    from services.analyses.survivability_plot import flux_png
+    from services.analyses.survivability.plot import flux_png
     doc = request().model_dump()
     doc["options"] = {"include_elements": True}
     png = flux_png(run_survivability(SurvivabilityRequest.model_validate(doc), MATERIALS))

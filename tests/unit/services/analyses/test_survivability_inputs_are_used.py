@@ -6,8 +6,8 @@ from __future__ import annotations
 from input_fields import USER_ENVIRONMENT, USER_PERTURBATIONS, check_perturbations, leaf_paths, setter
 
 from models.materials import material_table
-from services.analyses.survivability import run_survivability
-from services.analyses.survivability_schema import SurvivabilityRequest
+from services.analyses.survivability.run import run_survivability
+from services.analyses.survivability.schema import SurvivabilityRequest
 
 MATERIALS = material_table()
 

@@ -75,8 +75,8 @@ def test_one_tank_sits_at_the_centre_and_other_planes_rotate_the_layout():
 
 def test_placement_agrees_with_the_survivability_analysis(ctx, materials):
     # default plane and K2: the same PNP as the survivability analysis of the same layout
-    from services.analyses.survivability import run_survivability
-    from services.analyses.survivability_schema import ComponentSpec, SurvivabilityRequest
+    from services.analyses.survivability.run import run_survivability
+    from services.analyses.survivability.schema import ComponentSpec, SurvivabilityRequest
     from services.optimisation.scenario import survivability_request
 
     for d in (Design("Ti-6Al-4V", 3, 2.0, "cylinder"), Design("A316", 2, 1.0, "sphere")):
@@ -331,7 +331,7 @@ def test_scenario_settings_reach_the_models_and_the_provenance(ctx, scenario):
 def test_a_designs_casualty_expectation_is_its_tanks_area_times_the_orbits_density(ctx, scenario):
     from models.casualty.latitude import band_probabilities
     from models.casualty.population import default_grid, projected
-    from services.analyses.casualty import BAND_EDGES_DEG
+    from services.analyses.casualty.risk import BAND_EDGES_DEG
 
     survives = Design("Ti-6Al-4V", 2, 2.0, "cylinder")
     row = evaluate_design(ctx.scenario, ctx.materials, survives)

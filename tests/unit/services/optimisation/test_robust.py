@@ -15,8 +15,8 @@ import pytest
 from tank_fixtures import REFERENCE_SCENARIO
 
 from models.casualty.population import default_grid
-from services.analyses import campaign
-from services.analyses.campaign_sampling import sample_values
+from services.analyses.campaign import run as campaign
+from services.analyses.campaign.sampling import sample_values
 from services.optimisation import robust
 from services.optimisation.design import Design
 from services.optimisation.design_cache import score_of
@@ -134,7 +134,7 @@ def test_the_cases_include_partial_demise(ctx):
 
 def test_the_wilson_interval_of_the_demise_probability(ctx):
     # the Wilson score interval (Wilson 1927) of k demised samples of n, z = 1.96
-    from services.analyses.campaign_statistics import wilson_interval
+    from services.analyses.campaign.statistics import wilson_interval
 
     d = DESIGNS[0]
     r = evaluate_demise(ctx, d, design_layout(ctx, d))["robust"]

@@ -7,12 +7,12 @@ import pytest
 
 from models.materials import material_table
 from services.optimisation.scenario import Scenario
-from services.optimisation.study import (StudyRequest, check_cells, expand, path_error,
+from services.optimisation.study.schema import (StudyRequest, check_cells, expand, path_error,
                                          study_axes)
-from services.optimisation.study_jobs import (cancel_study, cell_jobs, create_study, release,
+from services.optimisation.study.jobs import (cancel_study, cell_jobs, create_study, release,
                                               study_view)
-from services.optimisation.study_plots import PLOTS, study_figure
-from services.optimisation.study_summary import cell_summary, summary_csv
+from services.optimisation.study.plots import PLOTS, study_figure
+from services.optimisation.study.summary import cell_summary, summary_csv
 from services.platform import jobs
 from services.platform.db import session_scope
 from services.platform.errors import InputError

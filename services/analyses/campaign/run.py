@@ -4,7 +4,7 @@
   correlated groups, nominal document, materials and population);
 * :func:`run_samples` - samples ``first`` .. ``first + count - 1``: each one's inputs
   (:mod:`.campaign_sampling`), applied to the configuration and the material table, run through
-  :func:`services.analyses.reentry.run_reentry` in this process (the compiled kernels stay
+  :func:`services.analyses.reentry.run.run_reentry` in this process (the compiled kernels stay
   loaded), reduced to a record: its inputs, E_c, the total casualty area and per released
   fragment ``[id, name, demised, demise altitude (km), impact energy (J), casualty area (m^2)]``;
 * :func:`result_document` - the campaign's result from its records in sample order
@@ -27,16 +27,16 @@ import numpy as np
 
 from models.casualty.population import PopulationGrid
 from models.materials import Material
-from services.analyses import campaign_statistics as S
-from services.analyses.campaign_records import json_key
-from services.analyses.campaign_sampling import sample_values
+from services.analyses.campaign import statistics as S
+from services.analyses.campaign.records import json_key
+from services.analyses.campaign.sampling import sample_values
 from models.casualty.assessment import casualty_areas, casualty_expectation
 from models.demise.coefficients import HUMAN_AREA, KE_HARMLESS, coefficient_array
-from services.analyses.campaign_schema import (CampaignConfig, Input, apply_values,
+from services.analyses.campaign.schema import (CampaignConfig, Input, apply_values,
                                                check_campaign_config, correlation_groups)
-from services.analyses.casualty import band_population, impact_latitudes
-from services.analyses.reentry import simulate_reentry
-from services.analyses.reentry_schema import ReentryConfig
+from services.analyses.casualty.risk import band_population, impact_latitudes
+from services.analyses.reentry.run import simulate_reentry
+from services.analyses.reentry.schema import ReentryConfig
 from services.platform.errors import InputError, format_error
 
 #: E_c threshold of the licensing rules (NASA-STD-8719.14, ESSB-ST-U-007)
@@ -66,7 +66,7 @@ def prepare(config: CampaignConfig, materials: Mapping[str, Material], grid: Pop
 def _casualty_expectation(campaign: Campaign, config: ReentryConfig, objects: list[dict]
                           ) -> tuple[float, list[dict]]:
     """E_c and the casualty areas of a sample, as its re-entry result's ``casualty_risk``
-    block computes them (:func:`services.analyses.casualty.casualty_risk`), with the latitude
+    block computes them (:func:`services.analyses.casualty.risk.casualty_risk`), with the latitude
     bands and the population looked up once per distinct orbit and year."""
     coef = coefficient_array(config.options.overrides())
     rows = casualty_areas(objects, float(coef[KE_HARMLESS]), float(coef[HUMAN_AREA]))

@@ -1,7 +1,7 @@
 """Trajectory plot of a re-entry analysis (``GET /v1/reentry-analyses/{id}/trajectory.png``).
 
 Altitude, speed, temperature and mass against time for the parent and every released object,
-events marked, from a :func:`services.analyses.reentry.run_reentry` result computed with
+events marked, from a :func:`services.analyses.reentry.run.run_reentry` result computed with
 ``return_trajectories: true``. Matplotlib's object-oriented API (no global backend state).
 """
 

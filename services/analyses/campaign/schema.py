@@ -49,7 +49,7 @@ from pydantic import BaseModel, ConfigDict, Field
 from models.demise.coefficients import INDEX as COEFFICIENT_INDEX
 from models.demise.coefficients import default_value, value_range
 from models.materials import Material
-from services.analyses.reentry_schema import (InitialStateIn, OptionsIn, OrbitIn,
+from services.analyses.reentry.schema import (InitialStateIn, OptionsIn, OrbitIn,
                                               ReentryConfig, check_reentry_config)
 from services.platform.errors import InputError, format_error
 from services.platform.input_model import InputModel, Text

@@ -9,7 +9,7 @@
 * :func:`critical_diameter` (``demisurv ble``): the critical diameter of one ballistic-limit
   equation (MODELS.md 4.2).
 
-The requests and their checks are :mod:`services.analyses.survivability_schema`.
+The requests and their checks are :mod:`services.analyses.survivability.schema`.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from models.survivability.environment import builtin_environment, user_environme
 from models.survivability.geometry import box_structure
 from models.survivability.penetration import Scenario, component_penetration, structure_penetration
 from services.analyses.provenance import survivability_provenance
-from services.analyses.survivability_schema import (
+from services.analyses.survivability.schema import (
     SurvivabilityRequest,
     check_survivability_request,
     model_components,

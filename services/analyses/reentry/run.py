@@ -1,12 +1,12 @@
 """Running the demise model on a checked request (MODELS.md 3.1-3.3, 3.10).
 
 * :func:`build_spacecraft` - the models.demise tree of a :class:`ReentryConfig` (the levels
-  are described in :mod:`services.analyses.reentry_schema`);
+  are described in :mod:`services.analyses.reentry.schema`);
 * :func:`run_reentry` - checks, simulates (:func:`models.demise.simulation.simulate`) and
   returns :func:`result_document`: one entry per released object with its demise altitude,
   masses, impact velocity and energy, casualty area and landing point, the liquid mass
   fraction, the total casualty area, the remnant mass fraction in force, plus ``events``,
-  ``parent``, ``casualty_risk`` (:mod:`services.analyses.casualty`), ``provenance`` and, on
+  ``parent``, ``casualty_risk`` (:mod:`services.analyses.casualty.risk`), ``provenance`` and, on
   request, ``trajectories``.
 
 Per-object outputs are per copy (``quantity`` copies share one entry); totals count copies.
@@ -24,9 +24,9 @@ from models.demise.objects import Panel, Spacecraft, wall_panels
 from models.demise.simulation import SimulationResult, simulate
 from models.materials import Material
 from models.casualty import population
-from services.analyses.casualty import casualty_risk
+from services.analyses.casualty.risk import casualty_risk
 from services.analyses.provenance import demise_provenance
-from services.analyses.reentry_schema import ObjectIn, ReentryConfig, check_reentry_config
+from services.analyses.reentry.schema import ObjectIn, ReentryConfig, check_reentry_config
 
 
 def build_spacecraft(config: ReentryConfig, materials: Mapping[str, Material]) -> Spacecraft:

@@ -8,8 +8,8 @@ from collections.abc import Callable, Mapping
 
 from models.materials import Material
 from services.optimisation.local import run_local
-from services.optimisation.study import Cell
-from services.optimisation.study_summary import cell_summary
+from services.optimisation.study.schema import Cell
+from services.optimisation.study.summary import cell_summary
 
 
 def run_study_local(cells: list[Cell], materials: Mapping[str, Material], processes: int,

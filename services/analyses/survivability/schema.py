@@ -11,7 +11,7 @@ section 4).
 
 :func:`structure_size` and :func:`model_components` turn a request into the models'
 structure size and :class:`models.survivability.geometry.Component`\\ s, checking what they
-need; running the model is :mod:`services.analyses.survivability`.
+need; running the model is :mod:`services.analyses.survivability.run`.
 """
 
 from __future__ import annotations

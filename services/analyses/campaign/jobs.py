@@ -1,7 +1,7 @@
 """A re-entry campaign as a job: waves of chunked tasks, state in the database.
 
 * :func:`step` (orchestrator queue) for wave w: reads the records of the waves before, applies
-  the stopping rule (:func:`services.analyses.campaign.wave_total`) and either writes wave w
+  the stopping rule (:func:`services.analyses.campaign.run.wave_total`) and either writes wave w
   with its chunks (``campaign_waves``, ``campaign_chunks``: one transaction, committed before
   any message is sent) and sends them to the demise queue, or, when the campaign is complete,
   computes the result, its plots and the samples' CSV and completes the job. A wave goes out
@@ -30,9 +30,9 @@ from sqlalchemy import and_, bindparam, case, func, insert, or_, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from services.analyses import campaign as C
-from services.analyses.campaign_records import StoredRecords
-from services.analyses.campaign_schema import KIND_CAMPAIGN, CampaignConfig
+from services.analyses.campaign import run as C
+from services.analyses.campaign.records import StoredRecords
+from services.analyses.campaign.schema import KIND_CAMPAIGN, CampaignConfig
 from services.platform import jobs, leases
 from services.platform.cache import LRUCache
 from services.platform.db import session_scope
@@ -70,7 +70,7 @@ _COUNT_DOWN = (update(_waves)
 
 def campaign_of(session: Session, settings: Settings, job_id: str) -> C.Campaign:
     """The job's campaign, built once per process (its input never changes)."""
-    from services.analyses.casualty import deployment_population
+    from services.analyses.casualty.risk import deployment_population
 
     def build() -> C.Campaign:
         job = session.get(Job, job_id)
@@ -148,7 +148,7 @@ def _write_wave(session: Session, job: Job, wave: int, done: int, total: int, ch
 
 
 def _finish(session: Session, campaign: C.Campaign, job_id: str, done: int) -> None:
-    from services.analyses.campaign_plots import campaign_figures
+    from services.analyses.campaign.plots import campaign_figures
 
     columns = C.sample_columns(campaign, StoredRecords(session, job_id))
     result = C.summarise(campaign, columns, C.stopping_reason(campaign, done))

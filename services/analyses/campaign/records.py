@@ -1,7 +1,7 @@
 """A campaign's stored records (``campaign_chunks.records``) read back, and its samples' CSV:
 no model code, so the gateway serves the CSV without loading the kernels.
 
-A record (:func:`services.analyses.campaign.sample_record`) is
+A record (:func:`services.analyses.campaign.run.sample_record`) is
 ``{"k", "inputs", "casualty_expectation", "casualty_area_m2", "fragments": [[id, name,
 demised, demise altitude (km), impact energy (J), casualty area (m^2)], ...]}``.
 """

@@ -102,7 +102,7 @@ def inverse_cdf(distribution: str, parameters: dict, u: np.ndarray) -> np.ndarra
 def sample_block(method: str, seed: int, total: int, block: int, inputs: Sequence,
                  groups: Sequence = ()) -> np.ndarray:
     """The (BLOCK, d) input values of block ``block``: one column per input (objects with
-    ``distribution`` and ``parameters``, as :class:`services.analyses.campaign_schema.Input`)."""
+    ``distribution`` and ``parameters``, as :class:`services.analyses.campaign.schema.Input`)."""
     u = correlate(unit_block(method, seed, len(inputs), block, total), groups)
     return np.column_stack([inverse_cdf(x.distribution, dict(x.parameters), u[:, j])
                             for j, x in enumerate(inputs)])

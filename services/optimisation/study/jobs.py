@@ -24,8 +24,8 @@ from sqlalchemy import Connection, and_, func, insert, or_, select, update
 from sqlalchemy.orm import Session
 
 from services.optimisation.job_input import KIND_OPTIMISATION, job_input
-from services.optimisation.study import Cell, study_axes
-from services.optimisation.study_summary import cell_summary
+from services.optimisation.study.schema import Cell, study_axes
+from services.optimisation.study.summary import cell_summary
 from services.platform.orm import FINAL_STATUSES, Job, Study, new_id, utcnow
 
 _jobs, _studies = Job.__table__, Study.__table__

@@ -21,7 +21,7 @@ its core of the same material; areal mass 2 rho t_face + rho_core (t - 2 t_face)
 
 Only plain descriptions are imported (:mod:`models.demise.objects`, :mod:`models.shapes`), so
 the gateway validates a request without loading the compiled kernels; running it is
-:mod:`services.analyses.reentry`.
+:mod:`services.analyses.reentry.run`.
 """
 
 from __future__ import annotations
