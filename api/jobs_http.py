@@ -16,22 +16,21 @@ from celery import Celery
 from fastapi import Header, HTTPException, Query, Response
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict
-from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 from starlette.concurrency import run_in_threadpool
 
 from api.job_events import job_events
-from services.platform import dispatch, jobs
+from services.platform import dispatch, jobs, kinds
 from services.platform.db import get_autocommit_engine, get_engine, session_scope
 from services.platform.errors import InputError
-from services.platform.idempotency import (IdempotencyKeyReused, created_by, forget,
-                                           remember, request_hash, reused)
+from services.platform.idempotency import create_once, request_hash
 from services.platform.keys import Principal
+from services.platform.kinds import JobKind
 from services.platform.materials import materials
 from services.platform.orm import FINAL_STATUSES
 from services.platform.quotas import check_size
 from services.optimisation.results import front_csv
-from services.platform.queue import FIRST_TASKS, queue_of, send
+from services.platform.queue import first_task, queue_of, send
 from services.platform.settings import Settings
 
 PreferHeader = Annotated[str | None, Header(description="RFC 7240, e.g. wait=30")]
@@ -126,40 +125,24 @@ async def submit(settings: Settings, celery: Celery, principal: Principal, kind:
 
 def _submit(settings: Settings, celery: Celery, owner: str, kind: str, job_input: dict,
             path: str, idempotency_key: str | None) -> tuple[Any, bool]:
-    task, args = FIRST_TASKS[kind]
+    task, args = first_task(kind)
     queue_of(task)  # an unknown task name is a bug (500), not the broker being away (503)
     digest = request_hash(path, job_input) if idempotency_key else None
+
+    def create():
+        job = jobs.create_admitted_job(connection, kind, job_input, owner,
+                                       settings.quota_queued_jobs, settings.quota_running_jobs)
+        if job is None:
+            raise dispatch.full(connection, owner, settings)
+        return job, job.id
+
     # one statement in autocommit (one round trip), or a transaction with the key's row
     engine = get_engine(settings) if idempotency_key else get_autocommit_engine(settings)
     with engine.connect() as connection:
-        try:
-            if idempotency_key:
-                replayed = created_by(connection, owner, idempotency_key, digest)
-                if replayed is not None:
-                    job = _read(settings, replayed, None)
-                    if job is not None:
-                        connection.rollback()
-                        return job, True
-                    forget(connection, owner, idempotency_key)  # its job was purged
-            job = jobs.create_admitted_job(connection, kind, job_input, owner,
-                                           settings.quota_queued_jobs,
-                                           settings.quota_running_jobs)
-            if job is None:
-                raise dispatch.full(connection, owner, settings)
-            if idempotency_key:
-                remember(connection, owner, idempotency_key, digest, job.id)
-            connection.commit()
-        except IntegrityError:
-            if not idempotency_key:
-                raise
-            connection.rollback()  # another request with the key created its job first
-            try:
-                return _read(settings, created_by(connection, owner, idempotency_key, digest),
-                             None), True
-            except IdempotencyKeyReused as exc:
-                raise reused(exc) from None
-        except IdempotencyKeyReused as exc:
-            raise reused(exc) from None
+        job, replayed = create_once(connection, owner, idempotency_key, digest,
+                                    lambda job_id: _read(settings, job_id, None), create)
+    if replayed:
+        return job, True
     if job.dispatched_at is None:  # held: the dispatcher sends it when the key has room
         return job, False
     try:
@@ -195,7 +178,7 @@ async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], 
         headers["Preference-Applied"] = f"wait={wait_s:g}"
         job = None
 
-    if job is None:
+    if job is None or kinds.kind(job.kind).live_progress:  # a fresh read shows live figures
         job = await run_in_threadpool(_read, settings, job_id, kind, scope)
     if job is None:
         raise HTTPException(404, f"no {_name(kind)} with id {job_id}")
@@ -219,24 +202,16 @@ async def check_against_materials(settings: Settings, check, body, principal: Pr
     await run_in_threadpool(_check, settings, check, body, principal.key_id)
 
 
-def scenario_checker(settings: Settings):
-    """:func:`check_scenario` with this deployment's limit of samples per design and
-    population (a tank scenario's uncertainty block)."""
-    from services.analyses.casualty.risk import deployment_population
-    from services.optimisation.scenario import check_scenario
-
-    def check(scenario, table) -> None:
-        check_scenario(scenario, table, settings.max_robust_samples,
-                       deployment_population(settings))
-    return check
-
-
 # Each runs in the thread pool with a session of its own (the event loop never blocks on I/O).
 
 def _read(settings: Settings, job_id: str, kind: str | tuple[str, ...] | None,
           scope: str | None = None):
     with session_scope(settings) as session:
-        return jobs.get_job(session, job_id, kind, scope)
+        job = jobs.get_job(session, job_id, kind, scope)
+        live = job is not None and kinds.kind(job.kind).live_progress
+        if live:  # shown, never written: the session is not committed
+            job.progress = kinds.resolve(live)(session, job)
+        return job
 
 
 def _check(settings: Settings, check, body, owner: str) -> None:
@@ -363,3 +338,28 @@ def within_quota(settings: Settings, quota: str, requested: int, what: str) -> N
 
 def evaluations(scenario) -> int:
     return scenario.optimiser.population * scenario.optimiser.generations
+
+
+async def submit_request(settings: Settings, celery: Celery, principal: Principal,
+                         kind: JobKind, body, path: str, prefer: str | None,
+                         idempotency_key: str | None) -> Response:
+    """A job POST as its kind declares it: the size quotas, the check against the key's
+    materials, the quotas measured after it, then the submit and the answer (202 + Location,
+    or the finished job within ``Prefer: wait``)."""
+    for quota in kind.quotas:
+        if not quota.after_check:
+            within_quota(settings, quota.setting, quota.count(body), quota.what)
+    if kind.check:
+        check = kinds.resolve(kind.check)
+        await check_against_materials(settings, lambda b, table: check(settings, b, table), body,
+                                      principal)
+    for quota in kind.quotas:
+        if quota.after_check:
+            within_quota(settings, quota.setting, quota.count(body), quota.what)
+    job_input = (kinds.resolve(kind.job_input)(body) if kind.job_input
+                 else body.model_dump(mode="json"))
+    job, replayed = await submit(settings, celery, principal, kind.name, job_input, path,
+                                 idempotency_key)
+    return await respond(settings, job.id, kind.name, f"{path}/{job.id}",
+                         requested_wait(prefer, settings), created=True, job=job,
+                         replayed=replayed)

@@ -1,25 +1,22 @@
-"""Tasks: decode the job id, run the job through services, which persists it. A task retries
+"""Tasks: decode the job id, run the job through services, which persists it. Each job kind's
+first task is made from its declaration (services.platform.kinds); the evaluation and chunk
+tasks of the multi-task kinds, the reconciler and the purge are written out here. A task retries
 only for transient errors (database or broker away); model errors are recorded on the job.
 A task that may finish its job then lets the fair-share dispatcher send the next job its key
 has waiting (services.platform.dispatch)."""
 
 from __future__ import annotations
 
-from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_REENTRY,
-                                      KIND_SURVIVABILITY, TRANSIENT_ERRORS, compute_casualty,
-                                      compute_mission_sweep, compute_reentry,
-                                      compute_survivability, guarded, run_job)
-from services.analyses import reconcile as job_reconciler
+from services.analyses.runner import TRANSIENT_ERRORS, guarded, run_job
 from services.analyses.campaign import jobs as campaign_jobs
-from services.optimisation import evaluation, orchestrator, reconcile as reconciler
-from services.platform import dispatch, leases, queue, retention
-from services.platform.db import session_scope
+from services.optimisation import evaluation
+from services.platform import dispatch, kinds, queue, reconciler, retention
+from services.platform.kinds import JobKind
 from workers.celery_app import app, settings
 from workers.limits import time_limits
 
 RETRY = {"autoretry_for": TRANSIENT_ERRORS, "retry_backoff": True, "retry_backoff_max": 60,
          "max_retries": 8}
-ANALYSIS = RETRY | time_limits(settings, "analysis")
 EVALUATION = RETRY | time_limits(settings, "evaluation")
 STEP = RETRY | time_limits(settings, "step")
 
@@ -32,34 +29,32 @@ def _release_after(job_id: str) -> None:
     dispatch.release_after(settings, job_id, _send)
 
 
-@app.task(name=queue.MISSION_SWEEP, **ANALYSIS)
-def mission_sweep(job_id: str) -> None:
-    run_job(settings, job_id, KIND_MISSION_SWEEP, compute_mission_sweep)
-    _release_after(job_id)
+def single_task(kind: JobKind):
+    """The task of a single-task kind: its compute function run under the job's lease."""
+    @app.task(name=kind.first_task.name, **RETRY | time_limits(settings, kind.time_limit))
+    def run(job_id: str) -> None:
+        run_job(settings, job_id, kind.name, kinds.resolve(kind.compute))
+        _release_after(job_id)
+    return run
 
 
-@app.task(name=queue.REENTRY_ANALYSIS, **ANALYSIS)
-def reentry_analysis(job_id: str) -> None:
-    run_job(settings, job_id, KIND_REENTRY, compute_reentry)
-    _release_after(job_id)
+def first_step(kind: JobKind):
+    """The first task of a multi-task kind (and each later step it sends itself, with the same
+    arguments: the job id, then the round)."""
+    @app.task(name=kind.first_task.name, **RETRY | time_limits(settings, kind.time_limit))
+    def step(job_id: str, *args) -> None:
+        guarded(settings, job_id,
+                lambda: kinds.resolve(kind.step)(settings, job_id, *args, _send))
+        _release_after(job_id)
+    return step
 
 
-@app.task(name=queue.CASUALTY_ASSESSMENT, **ANALYSIS)
-def casualty_assessment(job_id: str) -> None:
-    run_job(settings, job_id, KIND_CASUALTY, compute_casualty)
-    _release_after(job_id)
-
-
-@app.task(name=queue.SURVIVABILITY_ANALYSIS, **ANALYSIS)
-def survivability_analysis(job_id: str) -> None:
-    run_job(settings, job_id, KIND_SURVIVABILITY, compute_survivability)
-    _release_after(job_id)
-
-
-@app.task(name=queue.OPTIMISATION_STEP, **STEP)
-def optimisation_step(job_id: str, generation: int) -> None:
-    guarded(settings, job_id, lambda: orchestrator.step(settings, job_id, generation, _send))
-    _release_after(job_id)
+#: every kind's first task, by name (kinds sharing one, optimisation and design sweep, share it)
+FIRST_TASKS = {}
+for _kind in kinds.kinds():
+    if _kind.first_task.name not in FIRST_TASKS:
+        FIRST_TASKS[_kind.first_task.name] = (single_task if _kind.single_task
+                                              else first_step)(_kind)
 
 
 def _evaluate(job_id: str, generation: int, half: str, chunk: int) -> None:
@@ -77,12 +72,6 @@ def evaluate_survivability(job_id: str, generation: int, half: str, chunk: int) 
     _evaluate(job_id, generation, half, chunk)
 
 
-@app.task(name=queue.CAMPAIGN_STEP, **STEP)
-def campaign_step(job_id: str, wave: int) -> None:
-    guarded(settings, job_id, lambda: campaign_jobs.step(settings, job_id, wave, _send))
-    _release_after(job_id)
-
-
 @app.task(name=queue.CAMPAIGN_CHUNK, **EVALUATION)
 def campaign_chunk(job_id: str, chunk: int) -> None:
     guarded(settings, job_id, lambda: campaign_jobs.run_chunk(settings, job_id, chunk, _send))
@@ -90,12 +79,7 @@ def campaign_chunk(job_id: str, chunk: int) -> None:
 
 @app.task(name=queue.RECONCILE, ignore_result=True, **time_limits(settings, "step"))
 def reconcile() -> dict:
-    with session_scope(settings) as session:
-        survey = leases.survey(settings, session.connection())
-    return (reconciler.reconcile(settings, _send, survey)
-            | campaign_jobs.reconcile(settings, _send, survey)
-            | job_reconciler.reconcile(settings, _send, survey)
-            | dispatch.reconcile(settings, _send))
+    return reconciler.reconcile(settings, _send)
 
 
 @app.task(name=queue.PURGE, **STEP)

@@ -8,25 +8,23 @@ from fastapi.responses import JSONResponse
 from pydantic import BaseModel, ConfigDict
 from starlette.concurrency import run_in_threadpool
 
-from sqlalchemy.exc import IntegrityError
-
 from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.job_events import job_events
 from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHeader,
                            check_against_materials, decode_cursor, encode_cursor, evaluations,
-                           json_or_csv, page_links, requested_wait, scenario_checker,
-                           within_quota)
+                           json_or_csv, page_links, requested_wait, within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
+from services.job_checks import check_scenario
+from services.optimisation.job_input import KIND_OPTIMISATION
 from services.optimisation.study import jobs as study_jobs
 from services.optimisation.study.schema import Cell, StudyRequest, check_cells, expand
 from services.optimisation.study.summary import fronts_zip, summary_csv
 from services.platform import dispatch
 from services.platform.db import session_scope
-from services.platform.idempotency import (IdempotencyKeyReused, created_by, forget,
-                                           remember, request_hash, reused)
+from services.platform.idempotency import create_once, request_hash
 from services.platform.orm import FINAL_STATUSES
-from services.platform.queue import OPTIMISATION_STEP, send
+from services.platform.queue import first_task, send
 from services.platform.settings import Settings
 
 router = APIRouter(prefix="/v1/studies", tags=["studies"])
@@ -100,34 +98,24 @@ def _submit(settings: Settings, celery: Celery, owner: str, body: StudyRequest,
     released cells; with an Idempotency-Key seen before, the study it created: (id, True)."""
     request_input = body.model_dump(mode="json")
     digest = request_hash(router.prefix, request_input) if idempotency_key else None
+    step, args = first_task(KIND_OPTIMISATION)
     with session_scope(settings) as session:
-        connection = session.connection()
-        try:
-            if idempotency_key:
-                replayed = created_by(connection, owner, idempotency_key, digest)
-                if replayed is not None and study_jobs.get_study(session, replayed):
-                    return replayed, True
-                if replayed is not None:
-                    forget(connection, owner, idempotency_key)  # its study was purged
-            dispatch.check_room(connection, owner, settings, adding=len(cells))
+        def create() -> tuple[tuple[str, list[str]], str]:
+            dispatch.check_room(session.connection(), owner, settings, adding=len(cells))
             study_id, released = study_jobs.create_study(
-                connection, request_input, cells, settings.study_running_cells, owner)
-            if idempotency_key:
-                remember(connection, owner, idempotency_key, digest, study_id)
-            session.commit()
-        except IntegrityError:
-            if not idempotency_key:
-                raise
-            session.rollback()  # another request with the key created its study first
-            try:
-                return created_by(session.connection(), owner, idempotency_key, digest), True
-            except IdempotencyKeyReused as exc:
-                raise reused(exc) from None
-        except IdempotencyKeyReused as exc:
-            raise reused(exc) from None
+                session.connection(), request_input, cells, settings.study_running_cells, owner)
+            return (study_id, released), study_id
+
+        def find(study_id: str) -> tuple[str, list[str]] | None:
+            return (study_id, []) if study_jobs.get_study(session, study_id) else None
+
+        (study_id, released), replayed = create_once(session, owner, idempotency_key, digest,
+                                                     find, create)
+        if replayed:
+            return study_id, True
         try:
             for job_id in released:
-                send(celery, OPTIMISATION_STEP, job_id, 0)
+                send(celery, step, job_id, *args)
         except Exception as exc:  # kombu raises several types for an unreachable broker
             study_jobs.fail_cells(session, study_id, "BrokerUnavailable",
                                   f"could not enqueue: {exc}")
@@ -168,7 +156,9 @@ async def post_study(body: StudyRequest, settings: SettingsDep, celery: CeleryDe
     for cell in cells:
         within_quota(settings, "evaluations", evaluations(cell.scenario),
                      f"cell {cell.index}'s population x generations")
-    check = scenario_checker(settings)
+    def check(scenario, table) -> None:
+        check_scenario(settings, scenario, table)
+
     await check_against_materials(settings, lambda cells, table: check_cells(cells, table, check),
                                   cells, principal)
     study_id, replayed = await run_in_threadpool(_submit, settings, celery, principal.key_id,

@@ -2,26 +2,26 @@ from __future__ import annotations
 
 from typing import Annotated, Literal, Union
 
-from fastapi import APIRouter, Header, HTTPException, Response
+from fastapi import Header, HTTPException, Response
 from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag
 
 from api.auth import PrincipalDep
 from api.deps import CeleryDep, SessionDep, SettingsDep
-from api.jobs_http import (CursorQuery, Front, IdempotencyHeader, JobPage, JobResource,
-                           LimitQuery, PreferHeader, artifact, check_against_materials, front,
-                           job_page, json_or_csv, requested_wait, respond, scenario_checker,
-                           submit, within_quota)
+from api.job_routes import job_router
+from api.jobs_http import (Front, IdempotencyHeader, JobResource, PreferHeader, artifact, front,
+                           json_or_csv, submit_request)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.analyses.mission import MissionSweepRequest, check_mission_sweep
-from services.analyses.runner import KIND_MISSION_SWEEP
-from services.optimisation.job_input import KIND_DESIGN_SWEEP, job_input
+from services.optimisation.job_input import KIND_DESIGN_SWEEP
 from services.optimisation.scenario import Scenario
+from services.platform import kinds
 from services.platform.errors import register_union_tags
 from services.platform.input_model import InputModel
 
-router = APIRouter(prefix="/v1/sweeps", tags=["sweeps"])
+#: the POST is this module's (a union of the two kinds' requests); the rest the job router's
+router = job_router("/v1/sweeps")
 register_union_tags("sweep:mission_sizing", "sweep:design_space")
-KINDS = (KIND_MISSION_SWEEP, KIND_DESIGN_SWEEP)
+KIND_MISSION_SWEEP = "mission_sweep"
 
 
 class DesignSpaceSweepRequest(InputModel):
@@ -73,39 +73,12 @@ async def post_sweep(body: SweepRequest, settings: SettingsDep, celery: CeleryDe
         raise HTTPException(413, f"the sweep has {body.size} points; the limit is "
                                  f"{settings.max_sweep_points} (setting DEMISURV_MAX_SWEEP_POINTS)")
     if isinstance(body, DesignSpaceSweepRequest):
-        within_quota(settings, "evaluations", body.size, "the design-space sweep's points")
-        await check_against_materials(settings, scenario_checker(settings), body.scenario,
-                                      principal)
-        job, replayed = await submit(settings, celery, principal, KIND_DESIGN_SWEEP,
-                                     job_input(body.scenario.model_dump(mode="json"),
-                                               body.thickness_points), router.prefix,
-                                     idempotency_key)
+        kind = kinds.kind(KIND_DESIGN_SWEEP)
     else:
-        check_mission_sweep(body)
-        job, replayed = await submit(settings, celery, principal, KIND_MISSION_SWEEP,
-                                     body.model_dump(mode="json"), router.prefix,
-                                     idempotency_key)
-    return await respond(settings, job.id, job.kind, f"/v1/sweeps/{job.id}",
-                         requested_wait(prefer, settings), created=True, job=job,
-                         replayed=replayed)
-
-
-@router.get("", response_model=JobPage,
-            summary="The key's sweeps, both kinds (an admin's: all), newest first, a page at a "
-                    "time")
-def list_sweeps(session: SessionDep, principal: PrincipalDep, limit: LimitQuery = 50,
-                cursor: CursorQuery = None) -> JobPage:
-    return job_page(session, KINDS, principal, router.prefix, limit, cursor)
-
-
-@router.get("/{job_id}", response_model=JobResource,
-            summary="A sweep's status and, when done, its result",
-            responses={404: {"description": "unknown id"}})
-async def get_sweep(job_id: str, settings: SettingsDep, principal: PrincipalDep,
-                    prefer: PreferHeader = None) -> Response:
-    return await respond(settings, job_id, KINDS, f"/v1/sweeps/{job_id}",
-                         requested_wait(prefer, settings), created=False,
-                         scope=principal.scope)
+        check_mission_sweep(body)  # its own rules: no material table needed
+        kind = kinds.kind(KIND_MISSION_SWEEP)
+    return await submit_request(settings, celery, principal, kind, body, router.prefix, prefer,
+                                idempotency_key)
 
 
 @router.get("/{job_id}/front", summary="Design-space sweep: the reference front (JSON or CSV)",

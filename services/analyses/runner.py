@@ -1,4 +1,5 @@
-"""Jobs a worker runs: the job runner and one compute function per kind.
+"""Jobs a worker runs: the job runner and one compute function per single-task kind (each
+named by its kind's declaration, services.job_kinds).
 
 A compute function takes the stored input (and the material table) and returns the result,
 the progress to record and the artifacts (plots) to store; the runner starts the job, records a
@@ -24,11 +25,6 @@ from services.platform.orm import Job
 from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
-
-KIND_MISSION_SWEEP = "mission_sweep"
-KIND_REENTRY = "reentry_analysis"
-KIND_SURVIVABILITY = "survivability_analysis"
-KIND_CASUALTY = "casualty_assessment"
 
 #: Errors worth a retry: the database or broker went away for a moment. The task is retried,
 #: or its work re-sent by the reconciler (a hand-off whose step could not be sent is found

@@ -12,3 +12,13 @@ def job_input(scenario: dict, thickness_points: int | None = None) -> dict:
     """The job's input document: the scenario (JSON), and a sweep's thickness grid size."""
     return {"scenario": scenario} | ({"thickness_points": thickness_points}
                                      if thickness_points else {})
+
+
+def optimisation_input(scenario) -> dict:
+    """An optimisation's input from its request (a checked Scenario)."""
+    return job_input(scenario.model_dump(mode="json"))
+
+
+def design_sweep_input(request) -> dict:
+    """A design-space sweep's input from its request (scenario and thickness points)."""
+    return job_input(request.scenario.model_dump(mode="json"), request.thickness_points)

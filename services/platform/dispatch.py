@@ -26,7 +26,7 @@ from sqlalchemy import Connection, func, select, text, update
 
 from services.platform.db import session_scope
 from services.platform.orm import FINAL_STATUSES, Job, utcnow
-from services.platform.queue import FIRST_TASKS, Send
+from services.platform.queue import Send, first_task
 from services.platform.quotas import QuotaExceeded, check_queue, queue_full
 from services.platform.settings import Settings
 
@@ -83,7 +83,7 @@ def release(connection: Connection, owner: str, share: int) -> list[tuple[str, s
 
 def send_released(send: Send, released: list[tuple[str, str]]) -> None:
     for job_id, kind in released:
-        task, args = FIRST_TASKS[kind]
+        task, args = first_task(kind)
         send(task, job_id, *args)
 
 

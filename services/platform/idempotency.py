@@ -13,7 +13,12 @@ from __future__ import annotations
 import hashlib
 
 import orjson
+from collections.abc import Callable
+from typing import TypeVar
+
 from sqlalchemy import Connection, delete, insert, select
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
 
 from services.platform.errors import InputError
 from services.platform.orm import IdempotencyKey, utcnow
@@ -35,7 +40,7 @@ def reused(exc: IdempotencyKeyReused) -> InputError:
     return InputError(str(exc), loc=("header", "Idempotency-Key"))
 
 
-def created_by(connection: Connection, owner: str, key: str, digest: str) -> str | None:
+def created_by(connection: Connection | Session, owner: str, key: str, digest: str) -> str | None:
     """The id of the resource the key created for this request; None if it is new.
     Raises IdempotencyKeyReused when it was sent with another request."""
     row = connection.execute(select(_keys.c.request_hash, _keys.c.resource_id).where(
@@ -49,13 +54,49 @@ def created_by(connection: Connection, owner: str, key: str, digest: str) -> str
     return row.resource_id
 
 
-def forget(connection: Connection, owner: str, key: str) -> None:
+def forget(connection: Connection | Session, owner: str, key: str) -> None:
     """Drop a key whose resource is gone (purged): the request may create a new one."""
     connection.execute(delete(_keys).where(_keys.c.owner == owner, _keys.c.key == key))
 
 
-def remember(connection: Connection, owner: str, key: str, digest: str, resource_id: str) -> None:
+def remember(connection: Connection | Session, owner: str, key: str, digest: str, resource_id: str) -> None:
     """Inside the transaction that creates the resource (IntegrityError: another request with
     the key got there first)."""
     connection.execute(insert(_keys), {"owner": owner, "key": key, "request_hash": digest,
                                        "resource_id": resource_id, "created_at": utcnow()})
+
+
+Made = TypeVar("Made")
+
+
+def create_once(db: Connection | Session, owner: str, key: str | None, digest: str | None,
+                find: Callable[[str], Made | None], create: Callable[[], tuple[Made, str]]
+                ) -> tuple[Made, bool]:
+    """The one idempotent create, of a job or a study: ``create()`` (returning what it made and
+    its id) in ``db``'s transaction, committed with the key's row; with a key sent before for
+    the same request, what it created instead (``find(id)``; gone, purged: created anew):
+    (made, replayed). Two requests racing with one key: the loser answers the winner's."""
+    try:
+        if key:
+            earlier = created_by(db, owner, key, digest)
+            if earlier is not None:
+                found = find(earlier)
+                if found is not None:
+                    db.rollback()
+                    return found, True
+                forget(db, owner, key)  # what it created was purged
+        made, made_id = create()
+        if key:
+            remember(db, owner, key, digest, made_id)
+        db.commit()
+        return made, False
+    except IntegrityError:
+        if not key:
+            raise
+        db.rollback()  # another request with the key created it first
+        try:
+            return find(created_by(db, owner, key, digest)), True
+        except IdempotencyKeyReused as exc:
+            raise reused(exc) from None
+    except IdempotencyKeyReused as exc:
+        raise reused(exc) from None

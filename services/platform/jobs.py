@@ -142,6 +142,19 @@ def request_cancel(session: Session, job_id: str) -> bool:
     return done is not None
 
 
+def cancel_unstarted(session: Session, job_id: str) -> bool:
+    """Cancel a single-task job no worker has started (queued, held or sent): it never runs
+    (the worker's claim finds it final). False once it runs or is final: a single task has no
+    boundary to stop at."""
+    now = utcnow()
+    done = session.execute(
+        update(Job).where(Job.id == job_id, Job.status == "queued", Job.study_id.is_(None))
+        .values(status="cancelled", cancel_requested=True, finished_at=now, updated_at=now)
+        .returning(Job.id)).first()
+    session.commit()
+    return done is not None
+
+
 def cancel_job(session: Session, job_id: str) -> bool:
     return _finish(session, job_id, "cancelled")
 

@@ -11,49 +11,52 @@ from collections.abc import Callable
 from celery import Celery
 from kombu import Connection, Exchange, Queue
 
+from services.platform import kinds
 from services.platform.settings import QUEUES, Settings
 
-# The one table of task names: the workers register their tasks under these names, the gateway
-# and the orchestrator send by them, and each task's queue (its routing key) is looked up here.
-MISSION_SWEEP = "demisurv.orchestrator.mission_sweep"
-REENTRY_ANALYSIS = "demisurv.demise.reentry_analysis"
-CASUALTY_ASSESSMENT = "demisurv.demise.casualty_assessment"
-SURVIVABILITY_ANALYSIS = "demisurv.survivability.survivability_analysis"
+# The tasks of the multi-task kinds and of the platform, by name (their bodies in workers.tasks
+# send each other by them); every other task name, and every task's queue, is declared with
+# its job kind (services.platform.kinds, services.job_kinds).
 OPTIMISATION_STEP = "demisurv.orchestrator.optimisation_step"
-RECONCILE = "demisurv.orchestrator.reconcile"
 EVALUATE_DEMISE = "demisurv.demise.evaluate_designs"
 EVALUATE_SURVIVABILITY = "demisurv.survivability.evaluate_designs"
 CAMPAIGN_STEP = "demisurv.orchestrator.campaign_step"
 CAMPAIGN_CHUNK = "demisurv.demise.campaign_chunk"
+RECONCILE = "demisurv.orchestrator.reconcile"
 PURGE = "demisurv.orchestrator.purge"
-
-#: Task name -> queue.
-TASKS = {
-    MISSION_SWEEP: "orchestrator",
-    REENTRY_ANALYSIS: "demise",
-    CASUALTY_ASSESSMENT: "demise",
-    SURVIVABILITY_ANALYSIS: "survivability",
-    OPTIMISATION_STEP: "orchestrator",
-    RECONCILE: "orchestrator",
-    EVALUATE_DEMISE: "demise",
-    EVALUATE_SURVIVABILITY: "survivability",
-    CAMPAIGN_STEP: "orchestrator",
-    CAMPAIGN_CHUNK: "demise",
-    PURGE: "orchestrator",
-}
-#: Job kind -> the task that starts it and its arguments after the job id: what the gateway
-#: sends for a new job, and the fair-share dispatcher for a job it held back.
-FIRST_TASKS = {
-    "mission_sweep": (MISSION_SWEEP, ()),
-    "reentry_analysis": (REENTRY_ANALYSIS, ()),
-    "casualty_assessment": (CASUALTY_ASSESSMENT, ()),
-    "survivability_analysis": (SURVIVABILITY_ANALYSIS, ()),
-    "optimisation": (OPTIMISATION_STEP, (0,)),
-    "design_sweep": (OPTIMISATION_STEP, (0,)),
-    "reentry_campaign": (CAMPAIGN_STEP, (0,)),
-}
+#: the platform's own tasks (run by the orchestrator's beat) -> queue
+PLATFORM_TASKS = {RECONCILE: "orchestrator", PURGE: "orchestrator"}
 #: An optimisation's evaluation task of each half (a design's halves run on their own queues).
 EVALUATE_TASKS = {"demise": EVALUATE_DEMISE, "survivability": EVALUATE_SURVIVABILITY}
+
+
+def tasks() -> dict[str, str]:
+    """Task name -> queue: every job kind's tasks and the platform's (built once per set of
+    kinds: every send looks a queue up here)."""
+    declared = kinds.kinds()
+    names = tuple(kind.name for kind in declared)
+    if _tasks_cache.get("names") != names:
+        _tasks_cache.update(names=names, table=_task_table(declared))
+    return _tasks_cache["table"]
+
+
+_tasks_cache: dict = {}
+
+
+def _task_table(declared) -> dict[str, str]:
+    table = dict(PLATFORM_TASKS)
+    for kind in declared:
+        for task in (kind.first_task, *kind.tasks):
+            if table.setdefault(task.name, task.queue) != task.queue:
+                raise ValueError(f"task {task.name} is declared on two queues")
+    return table
+
+
+def first_task(kind: str) -> tuple[str, tuple]:
+    """The task that starts a job of ``kind`` and its arguments after the job id: what the
+    gateway sends for a new job, and the fair-share dispatcher for a job it held back."""
+    declared = kinds.kind(kind)
+    return declared.first_task.name, declared.first_args
 
 
 #: How the optimisation's steps and tasks send the next messages: ``send(task_name, *args)``
@@ -67,9 +70,9 @@ class UnknownTask(LookupError):
 
 def queue_of(task_name: str) -> str:
     try:
-        return TASKS[task_name]
+        return tasks()[task_name]
     except KeyError:
-        raise UnknownTask(f"no task named {task_name!r} (services.platform.queue.TASKS)") from None
+        raise UnknownTask(f"no task named {task_name!r} (services.platform.queue.tasks)") from None
 
 
 def transport_options(settings: Settings) -> dict:
@@ -97,7 +100,7 @@ def celery_config(settings: Settings) -> dict:
         "task_default_routing_key": "orchestrator",
         "task_create_missing_queues": False,
         "task_routes": {name: {"queue": queue, "routing_key": queue}
-                        for name, queue in TASKS.items()},
+                        for name, queue in tasks().items()},
         # Reliability (SERVICE.md section 4): a task is acknowledged only once it has run, and
         # re-queued if its worker process dies; each worker process holds one task at a time.
         "task_acks_late": True,
@@ -113,7 +116,7 @@ def celery_config(settings: Settings) -> dict:
         "worker_hijack_root_logger": False,
         "worker_send_task_events": False,
         "enable_utc": True,
-        # The reconciler (services.optimisation.reconcile), run by the beat embedded in the
+        # The reconciler (services.platform.reconciler), run by the beat embedded in the
         # orchestrator worker (`demisurv worker --beat`).
         "beat_schedule": beat_schedule(settings),
         "beat_schedule_filename": str(settings.data_dir / "celerybeat-schedule"),
@@ -135,6 +138,9 @@ def beat_schedule(settings: Settings) -> dict:
 
 
 def make_celery(settings: Settings) -> Celery:
+    """The Celery app of a process (gateway or worker), after loading the deployment's job
+    kinds (the setting ``kind_modules``): its queue table is built from them."""
+    kinds.load(settings.kind_modules)
     app = Celery("demisurv", set_as_current=False)
     app.conf.update(celery_config(settings))
     return app

@@ -153,6 +153,10 @@ class Settings(BaseSettings):
     purge_interval_s: float = Field(3600.0, gt=0, description="how often the beat purges "
                                     "(with retention_days set)")
     purge_batch: int = Field(100, gt=0, description="jobs deleted per transaction by a purge")
+    kind_modules: tuple[str, ...] = Field(
+        (), description="modules that declare job kinds of this deployment's own (each calls "
+        "services.platform.kinds.register), imported by the gateway and every worker; a JSON "
+        "list, e.g. DEMISURV_KIND_MODULES='[\"mypackage.kinds\"]'")
     worker_concurrency: int = Field(1, gt=0, description="processes per worker in embedded mode")
     worker_warm_up: bool = Field(
         True, description="a worker loads the compiled model kernels (about 0.4 s) before it "

@@ -7,7 +7,7 @@ import time
 import httpx
 from sqlalchemy import create_engine, text
 
-from services.platform.queue import MISSION_SWEEP, make_celery
+from services.platform.queue import first_task, make_celery
 from services.platform.settings import Settings
 from tests.integration.conftest import DEMISURV, free_port, http_ok, spawn, wait_until
 
@@ -96,7 +96,7 @@ def test_a_job_that_fails_in_the_worker_records_why(stack):
             {"input": '{"spacecraft_mass_kg": [1000], "lifetime_years": [5], "altitude_km": [50]}'})
     engine.dispose()
     celery = make_celery(Settings(broker_url=stack.env["DEMISURV_BROKER_URL"]))
-    celery.send_task(MISSION_SWEEP,
+    celery.send_task(first_task("mission_sweep")[0],
                      args=["00000000-0000-0000-0000-0000000000ff"], queue="orchestrator")
     with stack.client() as c:
         job = c.get("/v1/sweeps/00000000-0000-0000-0000-0000000000ff",

@@ -14,7 +14,6 @@ from sqlalchemy import event, text
 
 from api.job_events import job_events
 from api.main import create_app
-from services.analyses.runner import KIND_MISSION_SWEEP
 from services.platform import jobs
 from services.platform.db import get_autocommit_engine, get_engine, session_scope
 from services.platform.migrate import upgrade
@@ -33,7 +32,7 @@ def settings(postgres_url, tmp_path):
 
 def new_jobs(settings, n):
     with get_autocommit_engine(settings).connect() as connection:
-        return [jobs.create_job(connection, KIND_MISSION_SWEEP, {"n": i}).id for i in range(n)]
+        return [jobs.create_job(connection, "mission_sweep", {"n": i}).id for i in range(n)]
 
 
 class Statements:

@@ -9,7 +9,9 @@ from services.platform import dispatch, jobs
 from services.platform.db import session_scope
 from services.platform.keys import create_key
 from services.platform.orm import Job
-from services.platform.queue import MISSION_SWEEP
+from services.platform.queue import first_task
+
+MISSION_SWEEP, _ = first_task("mission_sweep")
 
 SWEEP = {"spacecraft_mass_kg": [1000], "lifetime_years": [5], "altitude_km": [800]}
 

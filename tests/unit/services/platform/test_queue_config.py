@@ -2,7 +2,7 @@
 
 import pytest
 
-from services.platform.queue import TASKS, celery_config
+from services.platform.queue import celery_config, tasks
 from services.platform.settings import QUEUES, Settings
 
 
@@ -20,8 +20,8 @@ def test_the_three_queues_are_declared_and_none_is_created_on_the_fly():
 def test_every_task_is_routed_to_a_declared_queue():
     conf = config()
     declared = {q.name for q in conf["task_queues"]}
-    assert TASKS and all(route["queue"] in declared for route in conf["task_routes"].values())
-    assert set(conf["task_routes"]) == set(TASKS)
+    assert tasks() and all(route["queue"] in declared for route in conf["task_routes"].values())
+    assert set(conf["task_routes"]) == set(tasks())
 
 
 def test_reliability_settings_of_service_md_section_4():
@@ -37,7 +37,7 @@ def test_worker_registers_exactly_the_routed_tasks():
 
     app.loader.import_default_modules()
     registered = {name for name in app.tasks if name.startswith("demisurv.")}
-    assert registered == set(TASKS)
+    assert registered == set(tasks())
 
 
 def test_filesystem_broker_keeps_all_its_folders_in_the_data_dir(tmp_path):
@@ -80,4 +80,4 @@ def test_the_beat_purges_expired_jobs_only_with_a_retention_period():
     conf = celery_config(Settings(retention_days=30, purge_interval_s=600))
     purge = conf["beat_schedule"]["purge"]
     assert purge["task"] == PURGE and purge["schedule"] == 600
-    assert purge["options"]["queue"] == TASKS[PURGE] == "orchestrator"
+    assert purge["options"]["queue"] == tasks()[PURGE] == "orchestrator"

@@ -1,5 +1,6 @@
-"""The reconciler of single-task jobs (mission sweeps, re-entry, casualty and survivability
-analyses), run by the orchestrator's beat beside the optimisations' and campaigns': a job
+"""The reconcile hook every single-task job kind shares (those declared with a ``compute``
+function: mission sweeps, re-entry, casualty and survivability analyses...), run by the
+orchestrator's beat beside the multi-task kinds' own (services.platform.reconciler): a job
 whose worker died (its lease is gone) is queued and sent again, or failed with the reason after
 ``max_task_attempts`` deaths; a queued job whose message the broker lost is sent again. Each
 pass reads a bounded number of the oldest jobs of each state (indexed by status and time)."""
@@ -11,34 +12,30 @@ from datetime import timedelta
 
 from sqlalchemy import select, update
 
-from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_REENTRY,
-                                      KIND_SURVIVABILITY)
-from services.platform import jobs, leases
+from services.platform import jobs, kinds, leases
 from services.platform.db import session_scope
 from services.platform.orm import Job
-from services.platform.queue import (CASUALTY_ASSESSMENT, MISSION_SWEEP, REENTRY_ANALYSIS,
-                                     SURVIVABILITY_ANALYSIS, Send)
+from services.platform.queue import Send
 from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
 
-#: job kind -> the task that runs it
-TASK_OF = {KIND_MISSION_SWEEP: MISSION_SWEEP, KIND_REENTRY: REENTRY_ANALYSIS,
-           KIND_CASUALTY: CASUALTY_ASSESSMENT, KIND_SURVIVABILITY: SURVIVABILITY_ANALYSIS}
 #: the most jobs of each state one pass looks at (the oldest first)
 BATCH = 500
 
 
 def reconcile(settings: Settings, send: Send, survey: leases.Survey) -> dict[str, int]:
     counts = {"jobs": 0, "jobs_failed": 0}
+    #: job kind -> the task that runs it
+    task_of = {kind.name: kind.first_task.name for kind in kinds.kinds() if kind.single_task}
     now = survey.now
     with session_scope(settings) as session:
         columns = (Job.id, Job.kind, Job.status, Job.attempts, Job.updated_at)
         running = session.execute(select(*columns).where(
-            Job.status == "running", Job.kind.in_(TASK_OF)).order_by(Job.updated_at)
+            Job.status == "running", Job.kind.in_(task_of)).order_by(Job.updated_at)
             .limit(BATCH)).all()
         queued = session.execute(select(*columns).where(
-            Job.status == "queued", Job.kind.in_(TASK_OF),
+            Job.status == "queued", Job.kind.in_(task_of),
             Job.dispatched_at.is_not(None),  # else held by the fair share (platform.dispatch)
             Job.updated_at < now - timedelta(seconds=settings.reconcile_lost_s))
             .order_by(Job.updated_at).limit(BATCH)).all()
@@ -62,6 +59,6 @@ def reconcile(settings: Settings, send: Send, survey: leases.Survey) -> dict[str
             session.commit()
             if again is not None:
                 log.info("job %s %s; sending it again", job.id, state)
-                send(TASK_OF[job.kind], job.id)
+                send(task_of[job.kind], job.id)
                 counts["jobs"] += 1
     return counts

@@ -1,0 +1,52 @@
+"""The gateway's semantic check of each job kind's request, against the material table of the
+caller's key and this deployment's limits: ``check(settings, body, materials)`` raises
+InputError (422). Named by the kinds' declarations (services.job_kinds); each imports its rules
+when first called."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from models.materials import Material
+from services.platform.settings import Settings
+
+
+def check_reentry(settings: Settings, body, materials: Mapping[str, Material]) -> None:
+    """The configuration's rules and the casualty inputs' (orbit, year in the population
+    model's range, latitude distribution) against this deployment's population: a re-entry
+    analysis and a casualty assessment alike."""
+    from services.analyses.casualty.risk import check_casualty_inputs, deployment_population
+    from services.analyses.reentry.schema import check_reentry_config
+
+    check_reentry_config(body, materials)
+    check_casualty_inputs(body, deployment_population(settings))
+
+
+def check_survivability(_settings: Settings, body, materials: Mapping[str, Material]) -> None:
+    from services.analyses.survivability.schema import check_survivability_request
+
+    check_survivability_request(body, materials)
+
+
+def check_campaign(settings: Settings, body, materials: Mapping[str, Material]) -> None:
+    """The campaign's rules (paths, distributions, bounds, N) and, for the nominal
+    configuration and each input at its support's ends, the re-entry and casualty rules."""
+    from services.analyses.campaign.schema import check_campaign_config
+    from services.analyses.casualty.risk import check_casualty_inputs, deployment_population
+
+    grid = deployment_population(settings)
+    check_campaign_config(body, materials, settings.max_campaign_samples,
+                          lambda config, _materials: check_casualty_inputs(config, grid))
+
+
+def check_scenario(settings: Settings, scenario, materials: Mapping[str, Material]) -> None:
+    """A tank scenario, with this deployment's limit of samples per design and population (its
+    uncertainty block)."""
+    from services.analyses.casualty.risk import deployment_population
+    from services.optimisation.scenario import check_scenario as check
+
+    check(scenario, materials, settings.max_robust_samples, deployment_population(settings))
+
+
+def check_design_sweep(settings: Settings, body, materials: Mapping[str, Material]) -> None:
+    check_scenario(settings, body.scenario, materials)

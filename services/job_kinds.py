@@ -1,0 +1,129 @@
+"""The built-in job kinds, each declared once (services.platform.kinds): its name, first task
+and queue, compute or step function, reconcile hook, and what the gateway serves of it (URL
+prefix, tag, request model, check, quotas, artifacts). Plain data and dotted names: importing
+this module imports no model, schema or kernel."""
+
+from __future__ import annotations
+
+from services.platform import queue
+from services.platform.kinds import Artifact, JobKind, Quota, Task, register
+
+PNG, SVG = "image/png", "image/svg+xml"
+
+register(JobKind(
+    name="mission_sweep", title="mission sizing sweep",
+    first_task=Task("demisurv.orchestrator.mission_sweep", "orchestrator"),
+    compute="services.analyses.runner:compute_mission_sweep",
+    # the sweeps' POST (a union of two kinds) is declared by api.routes.sweeps
+    prefix="/v1/sweeps", tag="sweeps",
+    summaries={"list": "The key's sweeps, both kinds (an admin's: all), newest first, a page "
+                       "at a time",
+               "get": "A sweep's status and, when done, its result",
+               "delete": "Cancel: a mission sizing sweep no worker has started is cancelled; "
+                         "a design-space sweep stops at its generation boundary"}))
+
+register(JobKind(
+    name="reentry_analysis", title="re-entry analysis",
+    first_task=Task("demisurv.demise.reentry_analysis", "demise"),
+    compute="services.analyses.runner:compute_reentry",
+    prefix="/v1/reentry-analyses", tag="demise",
+    request="services.analyses.reentry.schema:ReentryConfig",
+    check="services.job_checks:check_reentry",
+    quotas=(Quota("components", "the number of objects", lambda body: len(body.objects)),),
+    artifacts=(Artifact("trajectory.png", PNG, "Altitude, speed, temperature and mass against "
+                                               "time, events marked"),),
+    summaries={"post": "Run the demise model on a spacecraft configuration (a worker runs it)",
+               "list": "The key's re-entry analyses (an admin's: all), newest first, a page "
+                       "at a time",
+               "get": "A re-entry analysis: status and, when done, the result"}))
+
+register(JobKind(
+    name="casualty_assessment", title="casualty assessment",
+    first_task=Task("demisurv.demise.casualty_assessment", "demise"),
+    compute="services.analyses.runner:compute_casualty",
+    prefix="/v1/casualty-assessments", tag="demise",
+    request="services.analyses.reentry.schema:CasualtyConfig",
+    check="services.job_checks:check_reentry",
+    quotas=(Quota("components", "the number of objects", lambda body: len(body.objects)),),
+    artifacts=(Artifact("report.html", "text/html", "The compliance report: assumptions, "
+                        "fragments, E_c, verdicts, figure, versions"),),
+    summaries={"post": "Ground casualty risk of an uncontrolled re-entry (a demise worker runs "
+                       "it)",
+               "list": "The key's casualty assessments (an admin's: all), newest first, a "
+                       "page at a time",
+               "get": "A casualty assessment: status and, when done, the assessment"}))
+
+register(JobKind(
+    name="survivability_analysis", title="survivability analysis",
+    first_task=Task("demisurv.survivability.survivability_analysis", "survivability"),
+    compute="services.analyses.runner:compute_survivability",
+    prefix="/v1/survivability-analyses", tag="survivability",
+    request="services.analyses.survivability.schema:SurvivabilityRequest",
+    check="services.job_checks:check_survivability",
+    # before the check, whose cost grows with the square of the components
+    quotas=(Quota("components", "the number of components",
+                  lambda body: len(body.components)),),
+    artifacts=(Artifact("flux.png", PNG, "Vector flux elements (azimuth-elevation, colour = "
+                                         "flux) and per-face risk"),),
+    summaries={"post": "Run the survivability model on a configuration and environment",
+               "list": "The key's survivability analyses (an admin's: all), newest first, a "
+                       "page at a time",
+               "get": "A survivability analysis: status and, when done, the result"}))
+
+_OPTIMISATION_STEP = Task(queue.OPTIMISATION_STEP, "orchestrator")
+_EVALUATIONS = (Task(queue.EVALUATE_DEMISE, "demise"),
+                Task(queue.EVALUATE_SURVIVABILITY, "survivability"))
+_OPTIMISATION_RECONCILE = "services.optimisation.reconcile:reconcile"
+
+register(JobKind(
+    name="optimisation", title="optimisation",
+    first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
+    step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
+    reconcile=_OPTIMISATION_RECONCILE,
+    prefix="/v1/optimisations", tag="optimisation",
+    request="services.optimisation.scenario:Scenario",
+    check="services.job_checks:check_scenario",
+    job_input="services.optimisation.job_input:optimisation_input",
+    quotas=(Quota("evaluations", "population x generations",
+                  lambda s: s.optimiser.population * s.optimiser.generations),),
+    artifacts=(Artifact("front.png", PNG, "The front plotted (PNG)"),
+               Artifact("front.svg", SVG, "The front plotted (SVG)")),
+    summaries={"post": "Optimise the tank design of a scenario (NSGA-II, distributed)",
+               "list": "The key's optimisations (an admin's: all), newest first, a page at a "
+                       "time",
+               "get": "Status, generation k of N, evaluations, cache hits, hypervolume so far",
+               "delete": "Cancel: the job stops at the next generation boundary, keeping what "
+                         "it has"}))
+
+register(JobKind(
+    name="design_sweep", title="design-space sweep",
+    first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
+    step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
+    reconcile=_OPTIMISATION_RECONCILE,
+    prefix="/v1/sweeps", tag="sweeps",
+    check="services.job_checks:check_design_sweep",
+    job_input="services.optimisation.job_input:design_sweep_input",
+    quotas=(Quota("evaluations", "the design-space sweep's points", lambda body: body.size),)))
+
+register(JobKind(
+    name="reentry_campaign", title="campaign",
+    first_task=Task(queue.CAMPAIGN_STEP, "orchestrator"), first_args=(0,), time_limit="step",
+    step="services.analyses.campaign.jobs:step",
+    tasks=(Task(queue.CAMPAIGN_CHUNK, "demise"),),
+    reconcile="services.analyses.campaign.jobs:reconcile",
+    prefix="/v1/reentry-campaigns", tag="demise",
+    request="services.analyses.campaign.schema:CampaignConfig",
+    check="services.job_checks:check_campaign",
+    # the samples after the check: more than max_campaign_samples is invalid for all (422)
+    quotas=(Quota("components", "the number of objects", lambda body: len(body.objects)),
+            Quota("campaign_samples", "samples", lambda body: body.samples, after_check=True)),
+    live_progress="services.analyses.campaign.progress:live_progress",
+    wake_on_cancel=True,
+    summaries={"post": "Start a Monte-Carlo re-entry campaign over declared uncertainties "
+                       "(chunks on the demise queue)",
+               "list": "The key's re-entry campaigns (an admin's: all), newest first, a page "
+                       "at a time",
+               "get": "Status, samples done of planned and, when done, the result (per "
+                      "fragment the survival probability and interval, E_c distribution, "
+                      "sensitivities)",
+               "delete": "Cancel: queued chunks do nothing and the campaign stops"}))
