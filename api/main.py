@@ -8,10 +8,12 @@ from fastapi import Depends, FastAPI
 
 from api import docs, job_events, openapi_document, problems
 from api.auth import KeyCache, authenticate
+from api.job_routes import job_router
 from api.request_rules import RequestRules
 from api.routes import (budgets, campaigns, casualty, health, materials, optimisations,
                         reentry, studies, survivability, sweeps)
 from api.security_headers import SecurityHeaders
+from services.platform import kinds
 from services.platform.queue import make_celery
 from services.platform.settings import Settings, get_settings
 
@@ -54,9 +56,15 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     problems.install(app)
     app.add_middleware(RequestRules, max_body_bytes=settings.max_body_bytes)
     app.include_router(health.router)  # open: liveness and readiness
-    for module in (materials, budgets, sweeps, reentry, casualty, campaigns, survivability,
-                   optimisations, studies):
-        app.include_router(module.router, dependencies=[Depends(authenticate)],
+    routers = [module.router for module in (materials, budgets, sweeps, reentry, casualty,
+                                            campaigns, survivability, optimisations, studies)]
+    # a deployment's own kinds (the setting kind_modules, loaded by make_celery): the job
+    # router's routes, under the prefix each declares
+    served = {router.prefix for router in routers}
+    routers += [job_router(prefix) for prefix in dict.fromkeys(
+        kind.prefix for kind in kinds.kinds() if kind.prefix and kind.prefix not in served)]
+    for router in routers:
+        app.include_router(router, dependencies=[Depends(authenticate)],
                            responses={401: {"description": "no valid API key"}})
     openapi_document.install(app)
     app.add_middleware(problems.ErrorsAsProblems)  # added last: outermost of our middleware

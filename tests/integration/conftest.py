@@ -31,6 +31,7 @@ REDIS_URL = os.environ.get("DEMISURV_TEST_REDIS_URL", "redis://127.0.0.1:6379")
 #: one server (two checkouts, CI beside a developer) never consume each other's tasks
 REDIS_CLAIM = "demisurv:test-session"
 DEMISURV = str(Path(sys.executable).with_name("demisurv"))
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def free_port() -> int:
@@ -176,6 +177,9 @@ def stack(postgres_url, redis_url, tmp_path_factory):
         "DEMISURV_AUTH": "true",
         # an operator's material file, empty to begin with (tests add to it and restore it)
         "DEMISURV_MATERIALS_FILE": str(operator_materials),
+        # a job kind of the deployment's own (tests/toy_kind.py; test_job_kind_plugin.py)
+        "DEMISURV_KIND_MODULES": '["tests.toy_kind"]',
+        "PYTHONPATH": os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])),
     }
     subprocess.run([DEMISURV, "migrate"], env=env, check=True, capture_output=True, timeout=120)
     port = free_port()
