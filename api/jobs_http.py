@@ -189,9 +189,15 @@ async def respond(settings: Settings, job_id: str, kind: str | tuple[str, ...], 
 
 def job_response(job, path: str, status_code: int = 200,
                  headers: dict[str, str] | None = None) -> Response:
-    """The job resource as JSON, serialised once (the routes declare ``response_model``;
-    FastAPI does not validate a returned Response a second time)."""
-    return Response(resource(job, path).model_dump_json(), media_type="application/json",
+    return resource_response(resource(job, path), path, status_code, headers)
+
+
+def resource_response(model: BaseModel, path: str, status_code: int = 200,
+                      headers: dict[str, str] | None = None) -> Response:
+    """The one way a job or a study answers: its resource as JSON, serialised once (the routes
+    declare ``response_model``; FastAPI does not validate a returned Response a second time),
+    with its Location."""
+    return Response(model.model_dump_json(), media_type="application/json",
                     status_code=status_code, headers={"Location": path} | (headers or {}))
 
 

@@ -25,7 +25,7 @@ class ToySum(InputModel):
 def check(_settings, body: ToySum, _materials) -> None:
     """A rule past the schema: the gateway refuses a sum of numbers that are all zero."""
     if not any(body.numbers):
-        raise InputError("at least one number must differ from zero", loc=("body", "numbers"))
+        raise InputError("at least one number must differ from zero", loc=("numbers",))
 
 
 def compute(job_input: dict, _materials, report, _settings):

@@ -13,7 +13,8 @@ from api.deps import CeleryDep, SessionDep, SettingsDep
 from api.job_events import job_events
 from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHeader,
                            check_against_materials, decode_cursor, encode_cursor, evaluations,
-                           json_or_csv, page_links, requested_wait, within_quota)
+                           json_or_csv, page_links, requested_wait, resource_response,
+                           within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.job_checks import check_scenario
 from services.optimisation.job_input import KIND_OPTIMISATION
@@ -137,11 +138,11 @@ async def _respond(settings: Settings, study_id: str, wait_s: float, created: bo
 
         applied = await job_events(settings).wait(study_id, is_final, wait_s) is not None
     path = f"{router.prefix}/{study_id}"
-    headers = ({"Location": path} | ({"Preference-Applied": f"wait={wait_s:g}"} if applied else {})
+    headers = (({"Preference-Applied": f"wait={wait_s:g}"} if applied else {})
                | ({"Idempotent-Replayed": "true"} if replayed else {}))
     final = view["status"] in FINAL_STATUSES
-    return Response(_resource(view).model_dump_json(), media_type="application/json",
-                    status_code=202 if created and not final else 200, headers=headers)
+    return resource_response(_resource(view), path, 202 if created and not final else 200,
+                             headers)
 
 
 @router.post("", status_code=202, response_model=StudyResource,
@@ -264,5 +265,4 @@ def delete_study(study_id: str, session: SessionDep, principal: PrincipalDep) ->
         raise HTTPException(409, "every cell of the study has finished already")
     session.refresh(study)
     view = study_jobs.study_view(session, study)
-    return Response(_resource(view).model_dump_json(), media_type="application/json",
-                    status_code=202, headers={"Location": f"{router.prefix}/{study_id}"})
+    return resource_response(_resource(view), f"{router.prefix}/{study_id}", 202)
