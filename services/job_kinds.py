@@ -5,6 +5,7 @@ this module imports no model, schema or kernel."""
 
 from __future__ import annotations
 
+from services.optimisation.job_input import KIND_DESIGN_SWEEP, KIND_OPTIMISATION
 from services.platform import queue
 from services.platform.kinds import Artifact, JobKind, Quota, Task, register
 
@@ -76,7 +77,7 @@ _EVALUATIONS = (Task(queue.EVALUATE_DEMISE, "demise"),
 _OPTIMISATION_RECONCILE = "services.optimisation.reconcile:reconcile"
 
 register(JobKind(
-    name="optimisation", title="optimisation",
+    name=KIND_OPTIMISATION, title="optimisation",
     first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
     step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
     reconcile=_OPTIMISATION_RECONCILE,
@@ -96,7 +97,7 @@ register(JobKind(
                          "it has"}))
 
 register(JobKind(
-    name="design_sweep", title="design-space sweep",
+    name=KIND_DESIGN_SWEEP, title="design-space sweep",
     first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
     step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
     reconcile=_OPTIMISATION_RECONCILE,

@@ -56,3 +56,19 @@ def test_get_job_checks_the_kind(settings):
         job_id = jobs.create_job(s, "mission_sweep", {}).id
         assert jobs.get_job(s, job_id, "optimisation") is None
         assert jobs.get_job(s, job_id, "mission_sweep") is not None
+
+
+def test_a_single_task_job_is_cancelled_until_a_worker_starts_it(settings):
+    with session_scope(settings) as s:
+        queued = jobs.create_job(s, "reentry_analysis", {}).id
+        started = jobs.create_job(s, "reentry_analysis", {}).id
+        jobs.start_job(s, started)
+        assert jobs.cancel_unstarted(s, queued)
+        assert not jobs.cancel_unstarted(s, started)  # no boundary to stop at: it runs on
+        # a worker that takes the cancelled one's message finds it final
+        assert jobs.start_job(s, queued) is None
+    with session_scope(settings) as s:
+        job = jobs.get_job(s, queued)
+        assert (job.status, job.started_at, job.cancel_requested) == ("cancelled", None, True)
+        assert jobs.get_job(s, started).status == "running"
+        assert not jobs.cancel_unstarted(s, queued)  # final already
