@@ -223,7 +223,7 @@ def scenario_checker(settings: Settings):
     """:func:`check_scenario` with this deployment's limit of samples per design and
     population (a tank scenario's uncertainty block)."""
     from services.analyses.casualty.risk import deployment_population
-    from services.optimisation.scenario import check_scenario
+    from services.optimisation.scenario_checks import check_scenario
 
     def check(scenario, table) -> None:
         check_scenario(scenario, table, settings.max_robust_samples,

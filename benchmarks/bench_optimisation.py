@@ -34,7 +34,7 @@ from benchmarks.stack import backing_services, gateway, workers
 from models.materials import material_table
 from services.optimisation import optimiser, problem, quality
 from services.optimisation.design import decode, design_space, variable_bounds
-from services.optimisation.job_problem import optimiser_settings
+from services.optimisation.algorithm import optimiser_settings
 from services.optimisation.scenario import Scenario
 from services.optimisation.local import evaluate_in_worker, init_worker
 

@@ -151,7 +151,8 @@ def cmd_ble(args: argparse.Namespace) -> int:
 
 
 def _scenario(path: str):
-    from services.optimisation.scenario import Scenario, check_scenario
+    from services.optimisation.scenario import Scenario
+    from services.optimisation.scenario_checks import check_scenario
 
     scenario = validate(Scenario, read_json(path))
     table = _materials()

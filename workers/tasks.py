@@ -12,7 +12,10 @@ from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_RE
 from services.analyses import reconcile as job_reconciler
 from services.analyses.campaign import jobs as campaign_jobs
 from services.optimisation import evaluation, orchestrator, reconcile as reconciler
-from services.platform import dispatch, leases, queue, retention
+from services.optimisation.job_input import KIND_OPTIMISATION
+from services.optimisation.study import artifacts as study_artifacts
+from services.optimisation.study import reconcile as study_reconciler
+from services.platform import dispatch, hooks, leases, queue, retention
 from services.platform.db import session_scope
 from workers.celery_app import app, settings
 from workers.limits import time_limits
@@ -22,6 +25,10 @@ RETRY = {"autoretry_for": TRANSIENT_ERRORS, "retry_backoff": True, "retry_backof
 ANALYSIS = RETRY | time_limits(settings, "analysis")
 EVALUATION = RETRY | time_limits(settings, "evaluation")
 STEP = RETRY | time_limits(settings, "step")
+
+
+# a study's cell, finishing, releases the study's next cells (and, the last, draws its plots)
+hooks.on_finish(KIND_OPTIMISATION, study_artifacts.cell_finished)
 
 
 def _send(task_name: str, *args) -> None:
@@ -77,6 +84,11 @@ def evaluate_survivability(job_id: str, generation: int, half: str, chunk: int) 
     _evaluate(job_id, generation, half, chunk)
 
 
+@app.task(name=queue.STUDY_PLOTS, **STEP)
+def study_plots(study_id: str) -> None:
+    study_artifacts.draw_study_plots(settings, study_id)
+
+
 @app.task(name=queue.CAMPAIGN_STEP, **STEP)
 def campaign_step(job_id: str, wave: int) -> None:
     guarded(settings, job_id, lambda: campaign_jobs.step(settings, job_id, wave, _send))
@@ -93,6 +105,7 @@ def reconcile() -> dict:
     with session_scope(settings) as session:
         survey = leases.survey(settings, session.connection())
     return (reconciler.reconcile(settings, _send, survey)
+            | study_reconciler.reconcile(settings, _send)
             | campaign_jobs.reconcile(settings, _send, survey)
             | job_reconciler.reconcile(settings, _send, survey)
             | dispatch.reconcile(settings, _send))

@@ -19,6 +19,7 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHea
                            within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
 from services.optimisation.study import jobs as study_jobs
+from services.optimisation.study.artifacts import PLOT_FORMATS, PLOT_NAMES, study_artifact
 from services.optimisation.study.schema import Cell, StudyRequest, check_cells, expand
 from services.optimisation.study.summary import fronts_zip, summary_csv
 from services.platform import dispatch
@@ -32,7 +33,6 @@ from services.platform.settings import Settings
 router = APIRouter(prefix="/v1/studies", tags=["studies"])
 NOT_DONE = {404: {"description": "unknown id"},
             409: {"description": "a cell is not finished yet"}}
-PLOT_FORMATS = {"png": "image/png", "svg": "image/svg+xml"}
 
 
 class StudyCell(BaseModel):
@@ -65,8 +65,7 @@ def _resource(view: dict) -> StudyResource:
     cells = [StudyCell(**c, links={"self": f"/v1/optimisations/{c['job_id']}"})
              for c in view["cells"]]
     links = {"self": path, "summary": f"{path}/summary", "fronts": f"{path}/fronts.zip",
-             **{f"plot:{name}": f"{path}/plots/{name}.png" for name in
-                ("min_pnp", "lmf_gap", "composition")}}
+             **{f"plot:{name}": f"{path}/plots/{name}.png" for name in PLOT_NAMES}}
     return StudyResource(**(view | {"cells": cells, "links": links}))
 
 
@@ -240,15 +239,16 @@ def get_summary(study_id: str, session: SessionDep, principal: PrincipalDep,
                     "material, shape, tank count); .png or .svg",
             responses={**NOT_DONE, 200: {"content": {"image/png": {}, "image/svg+xml": {}}}})
 def get_plot(study_id: str, name: str, session: SessionDep, principal: PrincipalDep) -> Response:
-    from services.optimisation.study.plots import PLOTS, study_figure  # matplotlib: on demand
-
     stem, _, fmt = name.rpartition(".")
-    if stem not in PLOTS or fmt not in PLOT_FORMATS:
+    if stem not in PLOT_NAMES or fmt not in PLOT_FORMATS:
         raise HTTPException(404, f"no study plot {name!r}; known: "
-                                 + ", ".join(f"{p}.{f}" for p in PLOTS for f in PLOT_FORMATS))
-    rows, _, axes = study_jobs.study_results(session, _finished_study(session, study_id,
-                                                                      principal.scope))
-    return Response(study_figure(stem, rows, axes, fmt), media_type=PLOT_FORMATS[fmt])
+                                 + ", ".join(f"{p}.{f}" for p in PLOT_NAMES for f in PLOT_FORMATS))
+    _finished_study(session, study_id, principal.scope)
+    stored = study_artifact(session, study_id, name)  # drawn by a worker (study.artifacts)
+    if stored is None:
+        raise HTTPException(409, "the study's plots are being drawn; they exist in a few "
+                                 "seconds")
+    return Response(stored.content, media_type=stored.media_type)
 
 
 @router.get("/{study_id}/fronts.zip", response_class=Response,

@@ -1,5 +1,5 @@
-"""A job's problem: its scenario, materials, cache key, variable bounds and optimiser settings,
-built once per process and job (the orchestrator's steps and the evaluation tasks share it)."""
+"""A job's problem: its scenario, materials, cache key and search (:mod:`.algorithm`), built once
+per process and job (the orchestrator's steps and the evaluation tasks share it)."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from collections.abc import Iterable
 from sqlalchemy.orm import Session
 
 from services.analyses.casualty.risk import deployment_population
-from services.optimisation import optimiser, problem
-from services.optimisation.design import Design, decoder, variable_bounds
-from services.optimisation.job_input import KIND_DESIGN_SWEEP
+from services.optimisation import problem
+from services.optimisation.algorithm import Algorithm, algorithm_of
+from services.optimisation.design import Design, decoder
 from services.optimisation.problem import population_identity
 from services.optimisation.scenario import Scenario, scenario_key
 from services.platform.cache import LRUCache
@@ -23,15 +23,11 @@ class JobProblem:
     """Everything a step or a task needs about a job's scenario, built once per call."""
 
     def __init__(self, job: Job, session: Session, settings: Settings):
-        self.kind = job.kind
-        document = job.input
-        self.sweep_points = document.get("thickness_points") if job.kind == KIND_DESIGN_SWEEP else None
-        self.scenario = Scenario.model_validate(document["scenario"])
+        self.scenario = Scenario.model_validate(job.input["scenario"])
         self.materials = material_database(session, settings, job.owner)
         self.population = deployment_population(settings)
         self.key = scenario_key(self.scenario, self.materials, population_identity(self.population))
-        self.bounds = optimiser.Bounds(*variable_bounds(self.scenario))
-        self.settings = optimiser_settings(self.scenario)
+        self.algorithm: Algorithm = algorithm_of(job.input, self.scenario)
         self._decode = decoder(self.scenario)
         self._context = None
 
@@ -45,7 +41,7 @@ class JobProblem:
     def last_generation(self) -> int:
         """Index of the last record that evaluates candidates (the final record is one more):
         ``generations`` counts evaluated populations, the initial one included."""
-        return 0 if self.kind == KIND_DESIGN_SWEEP else self.settings.generations - 1
+        return self.algorithm.rounds - 1
 
     def designs(self, genes: Iterable[list[float]]) -> list[Design]:
         return [self._decode(g) for g in genes]
@@ -66,11 +62,3 @@ def job_problem(session: Session, settings: Settings, job: Job | str) -> JobProb
 
     return _problems.get_or_build(job_id, build)
 
-
-def optimiser_settings(scenario: Scenario) -> optimiser.OptimiserSettings:
-    o = scenario.optimiser
-    return optimiser.OptimiserSettings(
-        population=o.population, generations=o.generations,
-        crossover_probability=o.crossover_probability,
-        mutation_probability=o.mutation_probability, eta_crossover=o.eta_crossover,
-        eta_mutation=o.eta_mutation, seed=o.seed)

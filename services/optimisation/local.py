@@ -1,5 +1,6 @@
-"""``demisurv optimise --local``: the same NSGA-II steps and the same problem, evaluated by a
-process pool instead of the queue. Same scenario and seed, same front as the service."""
+"""``demisurv optimise --local``: the same search (:mod:`.algorithm`) and the same problem,
+evaluated by a process pool instead of the queue. Same scenario and seed, same front as the
+service."""
 
 from __future__ import annotations
 
@@ -8,9 +9,9 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Mapping
 
 from models.materials import Material
-from services.optimisation import optimiser, problem
-from services.optimisation.design import Design, decode, variable_bounds
-from services.optimisation.job_problem import optimiser_settings
+from services.optimisation import problem
+from services.optimisation.algorithm import Algorithm, Nsga2, run_rounds
+from services.optimisation.design import Design, decode
 from services.optimisation.results import front_of, hypervolume_of
 from services.optimisation.scenario import Scenario
 
@@ -32,9 +33,10 @@ def evaluate_in_worker(design: dict) -> dict:
 
 def run_local(scenario: Scenario, materials: Mapping[str, Material], processes: int,
               on_generation: Callable[[int, int, float], None] | None = None,
-              population=None) -> dict:
-    """Optimise in this machine's processes; returns the front, every evaluated row, figures."""
-    settings = optimiser_settings(scenario)
+              population=None, algorithm: Algorithm | None = None) -> dict:
+    """Optimise in this machine's processes (NSGA-II unless ``algorithm`` says otherwise);
+    returns the front and every evaluated row."""
+    algorithm = algorithm or Nsga2(scenario)
     started = time.perf_counter()
     cache: dict[str, dict] = {}
     counts = {"evaluations": 0, "cache_hits": 0}
@@ -50,17 +52,16 @@ def run_local(scenario: Scenario, materials: Mapping[str, Material], processes: 
                 cache[key] = row
             return [problem.fitness(cache[d.key()]) for d in designs]
 
-        def report(k, step):
+        def report(k, fitness):
             if on_generation:
-                on_generation(k + 1, settings.generations, hypervolume_of(step.fitness))
+                on_generation(k + 1, algorithm.rounds, hypervolume_of(fitness))
 
-        bounds = optimiser.Bounds(*variable_bounds(scenario))
-        result = optimiser.optimise(settings, bounds, evaluate, report)
-    final = {decode(scenario, g).key() for g in result.population}
+        final_genes, final_fitness = run_rounds(algorithm, evaluate, report)
+    final = {decode(scenario, g).key() for g in final_genes}
     rows = [cache[k] for k in sorted(final)]
-    return {"front": front_of(rows), "hypervolume": hypervolume_of(result.fitness),
+    return {"front": front_of(rows), "hypervolume": hypervolume_of(final_fitness),
             "evaluations": counts["evaluations"], "cache_hits": counts["cache_hits"],
-            "generations": settings.generations,
+            "generations": algorithm.rounds,
             "timings": {"wall_s": time.perf_counter() - started},
             "provenance": problem.provenance(problem.problem_context(scenario, materials,
                                                                      population)),

@@ -15,8 +15,13 @@ A job is a sequence of generation records (``optimisation_generations``), each w
   function of the stored population, fitness and RNG state, :mod:`.optimiser`) and writes
   record k + 1; after the last generation it stores the front and its plots with the job.
 
-:mod:`.reconcile` re-sends what a running job is missing. A design-space sweep is the same
-machine with one generation whose candidates are the grid.
+The search is the job's :class:`~.algorithm.Algorithm` (NSGA-II, or a design-space sweep: one
+generation whose candidates are the grid); the machine never asks which. When the step
+finishes a job (completed or cancelled) it runs the completion hooks registered for the job's
+kind (:mod:`services.platform.hooks`) in the same transaction, and sends what they ask for once
+committed: a study's cell releases the study's next cells that way.
+
+:mod:`.reconcile` re-sends what a running job is missing.
 """
 
 from __future__ import annotations
@@ -29,18 +34,15 @@ from sqlalchemy import Connection, and_, bindparam, func, insert, select, update
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
-from services.optimisation import optimiser, problem
-from services.optimisation.design import design_space, encode
+from services.optimisation import problem
 from services.optimisation.design_cache import halves, score_of, scores
-from services.optimisation.job_input import KIND_DESIGN_SWEEP
 from services.optimisation.job_problem import JobProblem, job_problem
 from services.optimisation.results import front_of, hypervolume_of
-from services.optimisation.study.jobs import release
-from services.platform import jobs
+from services.platform import hooks, jobs
 from services.platform.db import session_scope
 from services.platform.orm import (FINAL_STATUSES, EvaluationTask, Job, JSONType,
                                    OptimisationGeneration, UTCDateTime, utcnow)
-from services.platform.queue import EVALUATE_TASKS, OPTIMISATION_STEP, Send
+from services.platform.queue import EVALUATE_TASKS, Send
 from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
@@ -104,7 +106,10 @@ def _step(settings: Settings, job_id: str, generation: int, send: Send) -> None:
         if not rows or rows[0].job_status in FINAL_STATUSES:
             return
         if rows[0].cancel_requested:
-            jobs.cancel_job(session, job_id)
+            if jobs.cancel_job(session, job_id, commit=False):
+                _after_finish(session, job_id, send)
+            else:
+                session.commit()
             return
         p = job_problem(session, settings, job_id)
         progress = dict(rows[0].progress or {"evaluations": 0, "cache_hits": 0})
@@ -117,7 +122,7 @@ def _step(settings: Settings, job_id: str, generation: int, send: Send) -> None:
             if record is None:
                 record, messages = _create_record(connection, settings, p, job_id, generation,
                                                   previous)
-                if record is None or record["status"] == "final":  # the job is done
+                if record["status"] == "final":  # the job is done
                     _finish(session, p, job_id, generation, progress, send)
                     return
                 to_send += messages
@@ -140,25 +145,18 @@ def _step(settings: Settings, job_id: str, generation: int, send: Send) -> None:
 
 def _create_record(connection: Connection, settings: Settings, p: JobProblem, job_id: str,
                    generation: int,
-                   previous) -> tuple[dict | None, list[tuple]]:
-    """Write record ``generation``; return it as a mapping (None after a sweep's one
-    generation) and the evaluation messages to send once committed."""
+                   previous) -> tuple[dict, list[tuple]]:
+    """Write record ``generation``; return it as a mapping and the evaluation messages to send
+    once committed."""
     started = time.perf_counter()
     cost: dict[str, float] = {}
     found: dict[str, dict] = {half: {} for half in HALVES}
     if generation == 0:
-        if p.kind == KIND_DESIGN_SWEEP:
-            designs = design_space(p.scenario, p.sweep_points)
-            genes = [encode(p.scenario, d) for d in designs]
-            rng_state: dict = {}
-        else:
-            genes, rng_state = optimiser.initial_population(p.settings, p.bounds)
+        genes, rng_state = p.algorithm.first()
         population, fitness, candidates = genes, None, genes
     else:
         if previous is None or previous["status"] != "evaluated":
             raise NotReady(f"generation {generation - 1} of job {job_id} is not evaluated")
-        if p.kind == KIND_DESIGN_SWEEP:  # one generation: the grid
-            return None, []
         evaluated, found, cost = _fitness(connection, p, job_id, previous)
         pool_scores = (evaluated if generation == 1
                        else [*previous["population_fitness"], *evaluated])
@@ -169,8 +167,7 @@ def _create_record(connection: Connection, settings: Settings, p: JobProblem, jo
             parents, parent_scores = previous["population"], previous["population_fitness"]
             offspring, offspring_scores = previous["candidates"], evaluated
         if generation > p.last_generation:  # survivors only: the final population
-            chosen = optimiser.select_survivors(p.settings, p.bounds, parents, parent_scores,
-                                                offspring, offspring_scores)
+            chosen = p.algorithm.final(parents, parent_scores, offspring, offspring_scores)
             pool = [*parents, *offspring]
             record = _record(job_id, generation, "final", [pool[i] for i in chosen],
                              [list(pool_scores[i]) for i in chosen], [], [],
@@ -178,8 +175,8 @@ def _create_record(connection: Connection, settings: Settings, p: JobProblem, jo
                              None)
             connection.execute(_INSERT_RECORD, record)
             return record, []
-        nxt = optimiser.next_generation(p.settings, p.bounds, parents, parent_scores, offspring,
-                                        offspring_scores, previous["rng_state"])
+        nxt = p.algorithm.next(parents, parent_scores, offspring, offspring_scores,
+                               previous["rng_state"])
         population, fitness = nxt.population, [list(f) for f in nxt.fitness]
         candidates, rng_state = nxt.offspring, nxt.rng_state
     keys, known, tasks, stats = _dispatch(connection, settings, p, job_id, generation, candidates,
@@ -292,14 +289,10 @@ def _rows(connection: Connection, p: JobProblem, genes: list[list[float]]) -> li
 
 def _finish(session: Session, p: JobProblem, job_id: str, generation: int,
             progress: dict, send: Send) -> None:
-    from services.optimisation.plots import front_figure, trend_figure
+    from services.optimisation.plots import front_figure
 
-    if p.kind == KIND_DESIGN_SWEEP:
-        record = session.get(OptimisationGeneration, (job_id, 0))
-        rows = _rows(session.connection(), p, record.candidates)
-    else:
-        record = session.get(OptimisationGeneration, (job_id, generation))
-        rows = _rows(session.connection(), p, record.population)
+    record = session.get(OptimisationGeneration, (job_id, generation))
+    rows = _rows(session.connection(), p, record.population)
     front = front_of(rows)
     job = jobs.get_job(session, job_id)
     counts = progress | {"generation": p.last_generation + 1,
@@ -316,12 +309,18 @@ def _finish(session: Session, p: JobProblem, job_id: str, generation: int,
     axis = {"all_points": rows, "demise": p.scenario.objectives.demise}
     artifacts = {"front.png": ("image/png", front_figure(front, "png", **axis)),
                  "front.svg": ("image/svg+xml", front_figure(front, "svg", **axis))}
-    if p.kind == KIND_DESIGN_SWEEP:
-        result["designs"] = rows
-        artifacts["trends.png"] = ("image/png", trend_figure(rows, "png"))
-    jobs.complete_job(session, job_id, result, progress=counts, artifacts=artifacts)
-    if job.study_id is not None:  # a study's cell: its next cell takes its turn
-        released = release(session.connection(), job.study_id)
-        session.commit()
-        for cell_job in released:
-            send(OPTIMISATION_STEP, cell_job, 0)
+    more_result, more_artifacts = p.algorithm.outputs(rows)
+    result |= more_result
+    artifacts |= more_artifacts
+    if jobs.complete_job(session, job_id, result, progress=counts, artifacts=artifacts,
+                         commit=False):
+        _after_finish(session, job_id, send)
+
+
+def _after_finish(session: Session, job_id: str, send: Send) -> None:
+    """The job's completion hooks, in the transaction that finished it (so what they record is
+    seen with the job's final status, or not at all); their messages once committed."""
+    messages = hooks.job_finished(session, jobs.get_job(session, job_id))
+    session.commit()
+    for message in messages:
+        send(*message)

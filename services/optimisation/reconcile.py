@@ -2,16 +2,14 @@
 optimisation jobs are missing, so a job whose worker died or whose broker lost its messages
 finishes with the same front: evaluation tasks whose worker died or whose message was lost
 (their leases tell, services.platform.leases), a hand-off whose step was lost, a step that
-never ran. It also releases
-the next cells of studies whose running cells ended without releasing them (failed, or
-cancelled on their own); a study's cells not yet released are not its business."""
+never ran. A study's cells not yet released are not its business (the studies' own beat,
+services.optimisation.study.reconcile, releases them)."""
 
 from __future__ import annotations
 
 from sqlalchemy import or_, select
 
 from services.optimisation.job_input import KINDS
-from services.optimisation.study.jobs import release, releasable
 from services.platform import leases
 from services.platform.db import session_scope
 from services.platform.jobs import fail_job
@@ -23,15 +21,9 @@ from services.platform.settings import Settings
 def reconcile(settings: Settings, send: Send, survey: leases.Survey) -> dict[str, int]:
     """Re-send what running jobs are missing: tasks whose worker died or whose message was lost
     (services.platform.leases), lost hand-offs, lost steps; fail a job whose task killed its
-    worker ``max_task_attempts`` times; release the studies' cells that are due."""
-    counts = {"tasks": 0, "steps": 0, "cells": 0}
+    worker ``max_task_attempts`` times."""
+    counts = {"tasks": 0, "steps": 0}
     with session_scope(settings, redoable=True) as session:
-        for study_id in releasable(session.connection()):
-            released = release(session.connection(), study_id)
-            session.commit()
-            for job_id in released:
-                send(OPTIMISATION_STEP, job_id, 0)
-            counts["cells"] += len(released)
         active = session.scalars(select(Job).outerjoin(Study, Study.id == Job.study_id).where(
             Job.kind.in_(KINDS),
             Job.status.in_(("queued", "running")),

@@ -142,8 +142,10 @@ def request_cancel(session: Session, job_id: str) -> bool:
     return done is not None
 
 
-def cancel_job(session: Session, job_id: str) -> bool:
-    return _finish(session, job_id, "cancelled")
+def cancel_job(session: Session, job_id: str, commit: bool = True) -> bool:
+    """Mark the job cancelled; False if it was final already. ``commit=False`` leaves the
+    transaction open for what must be seen with it (completion hooks)."""
+    return _finish(session, job_id, "cancelled", commit=commit)
 
 
 def set_progress(session: Session, job_id: str, progress: dict[str, Any]) -> None:
@@ -152,7 +154,8 @@ def set_progress(session: Session, job_id: str, progress: dict[str, Any]) -> Non
     session.commit()
 
 
-def _finish(session: Session, job_id: str, status: str, **values: Any) -> bool:
+def _finish(session: Session, job_id: str, status: str, commit: bool = True,
+            **values: Any) -> bool:
     now = utcnow()
     done = session.execute(
         update(Job)
@@ -160,14 +163,18 @@ def _finish(session: Session, job_id: str, status: str, **values: Any) -> bool:
         .values(status=status, finished_at=now, updated_at=now, **values)
         .returning(Job.id)
     ).first()
-    session.commit()
+    if commit:
+        session.commit()
     return done is not None
 
 
 def complete_job(session: Session, job_id: str, result: dict, progress: dict | None = None,
-                 artifacts: dict[str, tuple[str, bytes]] | None = None) -> bool:
+                 artifacts: dict[str, tuple[str, bytes]] | None = None,
+                 commit: bool = True) -> bool:
     """Store the result (and artifacts: name -> (media type, bytes)) and mark the job completed,
-    in one transaction: a reader sees all of it or none of it. False if it was already final."""
+    in one transaction: a reader sees all of it or none of it. False if it was already final.
+    ``commit=False`` leaves the transaction open for what must be seen with it (completion
+    hooks)."""
     values: dict[str, Any] = {"result": result, "error": None}
     if progress is not None:
         values["progress"] = progress
@@ -184,7 +191,8 @@ def complete_job(session: Session, job_id: str, result: dict, progress: dict | N
     for name, (media_type, content) in (artifacts or {}).items():
         session.merge(JobArtifact(job_id=job_id, name=name, media_type=media_type,
                                   content=content, created_at=now))
-    session.commit()
+    if commit:
+        session.commit()
     return True
 
 

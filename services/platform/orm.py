@@ -134,6 +134,20 @@ class JobArtifact(Base):
     created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
 
 
+class StudyArtifact(Base):
+    """A file a study produced (its plots), drawn by a worker when its last cell finished, in
+    the transaction that made the study final (services.optimisation.study.artifacts)."""
+
+    __tablename__ = "study_artifacts"
+
+    study_id: Mapped[str] = mapped_column(String(36), ForeignKey("studies.id", ondelete="CASCADE"),
+                                          primary_key=True)
+    name: Mapped[str] = mapped_column(String(80), primary_key=True)
+    media_type: Mapped[str] = mapped_column(String(80))
+    content: Mapped[bytes] = mapped_column(LargeBinary)
+    created_at: Mapped[datetime] = mapped_column(UTCDateTime, default=utcnow)
+
+
 class OptimisationGeneration(Base):
     """Generation k of an optimisation job: the population (genes) with its fitness, the genes
     this generation evaluates (the initial population for k = 0, the offspring after), and the

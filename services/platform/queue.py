@@ -26,6 +26,7 @@ EVALUATE_SURVIVABILITY = "demisurv.survivability.evaluate_designs"
 CAMPAIGN_STEP = "demisurv.orchestrator.campaign_step"
 CAMPAIGN_CHUNK = "demisurv.demise.campaign_chunk"
 PURGE = "demisurv.orchestrator.purge"
+STUDY_PLOTS = "demisurv.orchestrator.study_plots"
 
 #: Task name -> queue.
 TASKS = {
@@ -40,6 +41,7 @@ TASKS = {
     CAMPAIGN_STEP: "orchestrator",
     CAMPAIGN_CHUNK: "demise",
     PURGE: "orchestrator",
+    STUDY_PLOTS: "orchestrator",
 }
 #: Job kind -> the task that starts it and its arguments after the job id: what the gateway
 #: sends for a new job, and the fair-share dispatcher for a job it held back.

@@ -2,9 +2,10 @@
 
 Every table that refers to a job does so with ``ON DELETE CASCADE`` (artifacts, generations,
 evaluation tasks, campaign waves and chunks; a unit test holds every such foreign key to it), so
-deleting the job row deletes its records. A study's cells go with their study, and only
-together: a study is deleted once every one of its cells finished before the cutoff, and a
-cell is never deleted alone. The design cache (``design_evaluations``) is keyed by scenario,
+deleting the job row deletes its records. A study's cells and its artifacts (its plots,
+``study_artifacts``, whose foreign key cascades too) go with their study, and only together: a
+study is deleted once every one of its cells finished before the cutoff, and a cell is never
+deleted alone. The design cache (``design_evaluations``) is keyed by scenario,
 not by job, and is kept.
 
 The work goes in bounded transactions: at most ``batch`` jobs of their own, or one study (at

@@ -53,6 +53,55 @@ def test_no_module_imports_another_modules_private_names():
     assert not wrong, "\n".join(wrong)
 
 
+def _import_graph() -> dict[str, set[str]]:
+    """Module -> the project modules it imports, at its top or inside a function."""
+    names = {}
+    for _, path, tree in _modules():
+        parts = path.relative_to(ROOT).with_suffix("").parts
+        names[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = tree
+    graph: dict[str, set[str]] = {}
+    for module, tree in names.items():
+        graph[module] = set()
+        for _, imported, name in _imports(tree):
+            target = f"{imported}.{name}" if name and f"{imported}.{name}" in names else imported
+            if target in names and target != module:
+                graph[module].add(target)
+    return graph
+
+
+def test_the_optimisation_wing_has_no_import_circle():
+    # a circle is a module that cannot be read, tested or imported first on its own
+    graph = {m: {t for t in targets if t.startswith("services.optimisation")}
+             for m, targets in _import_graph().items() if m.startswith("services.optimisation")}
+    circles, state = [], {}
+
+    def visit(module: str, trail: list[str]) -> None:
+        state[module] = "open"
+        for target in sorted(graph[module]):
+            if state.get(target) == "open":
+                path = [*trail, module]
+                circles.append(" -> ".join(path[path.index(target):] + [target]))
+            elif target not in state:
+                visit(target, trail + [module])
+        state[module] = "done"
+
+    for module in sorted(graph):
+        if module not in state:
+            visit(module, [])
+    assert not circles, "\n".join(circles)
+
+
+def test_the_optimisation_engine_imports_nothing_of_studies():
+    # a study is one caller of the engine: it plugs in through a completion hook
+    graph = _import_graph()
+    engine = ("services.optimisation.orchestrator", "services.optimisation.evaluation",
+              "services.optimisation.job_problem", "services.optimisation.local",
+              "services.optimisation.algorithm", "services.optimisation.reconcile")
+    wrong = [f"{m} imports {t}" for m in engine for t in graph[m]
+             if t.startswith("services.optimisation.study")]
+    assert not wrong, "\n".join(wrong)
+
+
 def test_settings_are_read_only_by_the_composition_roots():
     roots = {ROOT / "services" / "cli.py", ROOT / "services" / "platform" / "settings.py",
              ROOT / "api" / "main.py", ROOT / "workers" / "celery_app.py"}
@@ -80,7 +129,8 @@ def test_checking_a_scenario_without_uncertainty_loads_no_sampler():
     # the gateway checks every optimisation POST: scipy.stats and the sampler cost a first
     # request 0.6 s, and only a robust scenario needs them
     probe = ("import json, sys; from models.materials import material_table; "
-             "from services.optimisation.scenario import Scenario, check_scenario; "
+             "from services.optimisation.scenario import Scenario; "
+             "from services.optimisation.scenario_checks import check_scenario; "
              "check_scenario(Scenario.model_validate(json.load(open("
              "'examples/optimisation/reference.json'))), material_table()); "
              "print(json.dumps(sorted(sys.modules)))")

@@ -19,7 +19,7 @@ Rules (each an :class:`~services.platform.errors.InputError` naming the field): 
 a field of :class:`~services.optimisation.scenario.Scenario` (``axes.<path>``, or
 ``cells[i].<path>``); an axis needs at least one value; exactly one of ``axes`` and ``cells``;
 at most ``max_cells`` cells (a deployment setting); each cell's scenario must pass the
-scenario's schema and :func:`~services.optimisation.scenario.check_scenario`, errors named
+scenario's schema and :func:`~services.optimisation.scenario_checks.check_scenario`, errors named
 ``cells[i].<field>`` with the cell's values in the message.
 """
 
@@ -36,7 +36,8 @@ from typing import Annotated, Any
 from pydantic import BaseModel, Field, ValidationError
 
 from models.materials import Material
-from services.optimisation.scenario import Scenario, StrictModel, check_scenario
+from services.optimisation.scenario import Scenario, StrictModel
+from services.optimisation.scenario_checks import check_scenario
 from services.platform.errors import InputError, pydantic_errors
 
 AxisValues = Annotated[list[Any], Field(min_length=1)]

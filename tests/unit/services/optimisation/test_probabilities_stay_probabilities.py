@@ -12,7 +12,8 @@ from tank_fixtures import REFERENCE_SCENARIO
 from models.materials import material_table
 from services.optimisation.design import Design
 from services.optimisation.problem import design_layout, evaluate_design, evaluate_survivability, problem_context
-from services.optimisation.scenario import Scenario, check_scenario
+from services.optimisation.scenario import Scenario
+from services.optimisation.scenario_checks import check_scenario
 
 MATERIALS = material_table()
 REFERENCE = Scenario.model_validate(REFERENCE_SCENARIO)

@@ -26,7 +26,8 @@ from services.optimisation.problem import (build_context, combine, demise_scores
                                            evaluate_demise, evaluate_design, fitness_of_scores,
                                            problem_context, provenance, ranked)
 from services.optimisation.results import front_csv
-from services.optimisation.scenario import Scenario, check_scenario, scenario_key
+from services.optimisation.scenario import Scenario, scenario_key
+from services.optimisation.scenario_checks import check_scenario
 from services.optimisation.uncertainty import campaign_config, checked_inputs, sampled_values
 
 UNCERTAINTY = {"samples": 16, "seed": 3, "uncertainties": [

@@ -8,7 +8,8 @@ import pytest
 from pydantic import ValidationError
 from tank_fixtures import DENSE, REFERENCE_SCENARIO, with_blocks
 
-from services.optimisation.scenario import Scenario, check_scenario, scenario_key
+from services.optimisation.scenario import Scenario, scenario_key
+from services.optimisation.scenario_checks import check_scenario
 from services.platform.errors import InputError
 
 

@@ -12,8 +12,9 @@ from tank_fixtures import REFERENCE_SCENARIO
 from models.materials import material_table
 from services.optimisation import optimiser, problem
 from services.optimisation.design import Design, decode, variable_bounds
-from services.optimisation.job_problem import optimiser_settings
-from services.optimisation.scenario import Scenario, check_scenario
+from services.optimisation.algorithm import optimiser_settings
+from services.optimisation.scenario import Scenario
+from services.optimisation.scenario_checks import check_scenario
 
 MATERIALS = material_table()
 DESIGNS = [Design("Ti-6Al-4V", 1, 2.0, "cylinder"), Design("A316", 3, 1.0, "sphere"),

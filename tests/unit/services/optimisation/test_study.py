@@ -213,10 +213,11 @@ def test_cancelling_a_study_cancels_its_waiting_cells_and_asks_its_running_ones_
         assert not cancel_study(session, study_id)  # nothing left to cancel
 
 
-def test_the_reconciler_sends_no_waiting_cell_and_releases_cells_a_failed_one_left(settings):
+def test_the_reconcilers_send_no_waiting_cell_and_release_cells_a_failed_one_left(settings):
     from datetime import timedelta
 
     from services.optimisation.reconcile import reconcile
+    from services.optimisation.study.reconcile import reconcile as reconcile_studies
     from services.platform.leases import Survey
     from services.platform.orm import utcnow
     from services.platform.queue import BrokerContents
@@ -234,5 +235,5 @@ def test_the_reconciler_sends_no_waiting_cell_and_releases_cells_a_failed_one_le
         assert counts["steps"] == 2 and {args[1] for args in sent} == {rows[0].id, rows[1].id}
         jobs.fail_job(session, rows[0].id, "X", "a model error")
     sent.clear()
-    counts = reconcile(settings, lambda *args: sent.append(args), survey(0))
+    counts = reconcile_studies(settings, lambda *args: sent.append(args))
     assert counts["cells"] == 1 and [args[1:] for args in sent] == [(rows[2].id, 0)]

@@ -10,7 +10,8 @@ from tank_fixtures import REFERENCE_SCENARIO
 from models.materials import material_table
 from services.optimisation.design import Design
 from services.optimisation.problem import evaluate_design
-from services.optimisation.scenario import Scenario, check_scenario
+from services.optimisation.scenario import Scenario
+from services.optimisation.scenario_checks import check_scenario
 
 BUILTIN = material_table()
 #: Ti-6Al-4V's values under a name no built-in has: the models must give its results exactly.
