@@ -122,6 +122,8 @@ def test_importing_the_gateway_loads_no_numerical_kernel():
                or m in ("services.optimisation.problem", "services.optimisation.optimiser",
                         "services.analyses.reentry.run", "services.analyses.survivability.run")]
     assert not kernels, f"the gateway imported {kernels}"
+    # workers draw every kind's artifacts, a study's plots included: the gateway serves bytes
+    assert "matplotlib" not in loaded and "services.optimisation.study.plots" not in loaded
     assert "api.routes.optimisations" in loaded  # the probe did load the routes
 
 

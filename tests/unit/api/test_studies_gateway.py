@@ -62,3 +62,27 @@ def test_deleting_a_study_cancels_every_cell_then_refuses_a_second_time(client):
     for cell in study["cells"]:
         assert client.get(cell["links"]["self"]).json()["status"] in ("queued", "cancelled")
     assert client.get("/v1/studies/nope").status_code == 404
+
+
+def test_a_studys_plots_are_the_bytes_a_worker_stored_once_it_is_final(client, settings):
+    from services.optimisation.study.artifacts import draw_study_plots, study_artifact
+    from services.platform import jobs
+    from services.platform.db import session_scope
+
+    location = client.post("/v1/studies", json=SMALL).headers["location"]
+    plot = f"{location}/plots/lmf_gap.svg"
+    assert client.get(plot).status_code == 409  # its cells are not finished
+    client.delete(location)
+    with session_scope(settings) as session:
+        for cell in client.get(location).json()["cells"]:
+            jobs.cancel_job(session, cell["job_id"])
+    assert client.get(location).json()["status"] == "cancelled"
+    assert client.get(plot).status_code == 409  # final, not drawn yet
+    assert draw_study_plots(settings, location.rsplit("/", 1)[1])
+    served = client.get(plot)
+    with session_scope(settings) as session:
+        stored = study_artifact(session, location.rsplit("/", 1)[1], "lmf_gap.svg")
+        assert served.status_code == 200 and served.content == stored.content
+    assert served.headers["content-type"].startswith("image/svg+xml")
+    assert client.get(f"{location}/plots/min_pnp.png").content[:4] == b"\x89PNG"
+    assert client.get(f"{location}/plots/pareto.png").status_code == 404

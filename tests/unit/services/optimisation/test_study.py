@@ -237,3 +237,114 @@ def test_the_reconcilers_send_no_waiting_cell_and_release_cells_a_failed_one_lef
     sent.clear()
     counts = reconcile_studies(settings, lambda *args: sent.append(args))
     assert counts["cells"] == 1 and [args[1:] for args in sent] == [(rows[2].id, 0)]
+
+
+# -- the study's plots, drawn by a worker (services.optimisation.study.artifacts)
+
+def _artifacts(settings, study_id) -> dict:
+    from services.platform.orm import StudyArtifact
+
+    with session_scope(settings) as session:
+        return {a.name: (a.media_type, a.content) for a in session.query(StudyArtifact)
+                .filter_by(study_id=study_id)}
+
+
+def _complete_with_hook(settings, job_id) -> list[tuple]:
+    """What the orchestrator does when a cell's last generation is done."""
+    from services.optimisation.study.artifacts import cell_finished
+
+    with session_scope(settings) as session:
+        assert jobs.complete_job(session, job_id, {"front": FRONT}, commit=False)
+        messages = cell_finished(session, jobs.get_job(session, job_id))
+        session.commit()
+    return messages
+
+
+def test_a_finishing_cell_releases_the_next_and_the_last_draws_every_plot_as_png_and_svg(settings):
+    from services.optimisation.study.artifacts import PLOT_FORMATS, PLOT_NAMES
+    from services.platform.queue import OPTIMISATION_STEP
+
+    study_id = _study(settings, cells=3, running=2)
+    with session_scope(settings) as session:
+        cells = [r.id for r in cell_jobs(session, study_id)]
+    assert _complete_with_hook(settings, cells[0]) == [(OPTIMISATION_STEP, cells[2], 0)]
+    assert _complete_with_hook(settings, cells[1]) == []
+    assert _artifacts(settings, study_id) == {}  # a cell still runs
+    assert _complete_with_hook(settings, cells[2]) == []
+    stored = _artifacts(settings, study_id)
+    assert sorted(stored) == sorted(f"{n}.{f}" for n in PLOT_NAMES for f in PLOT_FORMATS)
+    assert all(stored[f"{n}.png"][0] == "image/png" and stored[f"{n}.png"][1][:4] == b"\x89PNG"
+               and stored[f"{n}.svg"][0] == "image/svg+xml" and b"<svg" in stored[f"{n}.svg"][1]
+               for n in PLOT_NAMES)
+
+
+def test_the_stored_plots_are_those_the_local_study_draws_from_the_same_summary(settings):
+    from services.optimisation.study.jobs import study_results
+
+    study_id = _study(settings, cells=1, running=1)
+    with session_scope(settings) as session:
+        cell = cell_jobs(session, study_id)[0].id
+    _complete_with_hook(settings, cell)
+    with session_scope(settings) as session:
+        rows, _, axes = study_results(session, session.get(Study, study_id))
+    stored = _artifacts(settings, study_id)
+    assert stored["min_pnp.png"][1] == study_figure("min_pnp", rows, axes, "png")
+    assert stored["composition.svg"][1] == study_figure("composition", rows, axes, "svg")
+
+
+def test_the_plot_names_are_the_plots_there_are():
+    from services.optimisation.study.artifacts import PLOT_NAMES
+
+    assert set(PLOT_NAMES) == set(PLOTS)
+
+
+def test_a_job_of_no_study_asks_the_study_hook_for_nothing(settings):
+    from services.optimisation.study.artifacts import cell_finished
+
+    with session_scope(settings) as session:
+        job = jobs.create_job(session, "optimisation", {})
+        jobs.cancel_job(session, job.id)
+        assert cell_finished(session, jobs.get_job(session, job.id)) == []
+
+
+def test_a_study_final_without_its_plots_gets_them_from_the_reconcilers_task_once(settings):
+    from services.optimisation.study.artifacts import draw_study_plots
+    from services.optimisation.study.reconcile import reconcile as reconcile_studies
+    from services.platform.queue import STUDY_PLOTS
+
+    study_id = _study(settings, cells=2, running=2)
+    with session_scope(settings) as session:
+        for r in cell_jobs(session, study_id):  # failed by their evaluation tasks: no hook ran
+            jobs.fail_job(session, r.id, "X", "a model error")
+    sent = []
+    assert reconcile_studies(settings, lambda *a: sent.append(a))["study_plots"] == 1
+    assert sent == [(STUDY_PLOTS, study_id)]
+    assert draw_study_plots(settings, study_id)
+    assert len(_artifacts(settings, study_id)) == 6
+    assert not draw_study_plots(settings, study_id)  # drawn already
+    sent.clear()
+    assert reconcile_studies(settings, lambda *a: sent.append(a))["study_plots"] == 0
+    assert sent == []
+
+
+def test_a_running_study_gets_no_plots(settings):
+    from services.optimisation.study.artifacts import draw_study_plots
+
+    study_id = _study(settings, cells=2, running=1)
+    assert not draw_study_plots(settings, study_id)
+    assert _artifacts(settings, study_id) == {}
+
+
+def test_a_purged_study_takes_its_plots_with_it(settings):
+    from datetime import timedelta
+
+    from services.platform.orm import utcnow
+    from services.platform.retention import purge
+
+    study_id = _study(settings, cells=1, running=1)
+    with session_scope(settings) as session:
+        cell = cell_jobs(session, study_id)[0].id
+    _complete_with_hook(settings, cell)
+    assert _artifacts(settings, study_id)
+    purged, _ = purge(settings, utcnow() + timedelta(days=1), batch=10)
+    assert purged.studies == 1 and _artifacts(settings, study_id) == {}
