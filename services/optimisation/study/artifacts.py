@@ -11,6 +11,8 @@ failed by its evaluation task or a lost worker, or a study finished before this 
 
 from __future__ import annotations
 
+import logging
+
 from sqlalchemy import Connection, exists, not_, select
 from sqlalchemy.orm import Session
 
@@ -24,6 +26,8 @@ from services.platform.settings import Settings
 PLOT_NAMES = ("min_pnp", "lmf_gap", "composition")
 PLOT_FORMATS = {"png": "image/png", "svg": "image/svg+xml"}
 
+log = logging.getLogger(__name__)
+
 
 def cell_finished(session: Session, job: Job) -> list[tuple]:
     """Completion hook of an optimisation job: a study's cell releases the study's next cells
@@ -33,7 +37,10 @@ def cell_finished(session: Session, job: Job) -> list[tuple]:
     released = release(session.connection(), job.study_id)  # locks the study's row first
     study = session.get(Study, job.study_id)
     if is_final(study, session):
-        draw_plots(session, study)
+        try:
+            draw_plots(session, study)
+        except _DrawingFailed:  # the cell is done all the same; the reconciler's task retries
+            log.exception("the plots of study %s could not be drawn", study.id)
     return [(OPTIMISATION_STEP, cell_job, 0) for cell_job in released]
 
 
@@ -43,13 +50,20 @@ def draw_plots(session: Session, study: Study) -> None:
     from services.optimisation.study.plots import study_figure  # matplotlib: workers only
 
     rows, _, axes = study_results(session, study)
+    try:  # every figure before any is stored: all of them or none
+        figures = {(name, fmt): study_figure(name, rows, axes, fmt)
+                   for name in PLOT_NAMES for fmt in PLOT_FORMATS}
+    except Exception as exc:  # matplotlib's own errors, whatever their type
+        raise _DrawingFailed(str(exc)) from exc
     now = utcnow()
-    for name in PLOT_NAMES:
-        for fmt, media_type in PLOT_FORMATS.items():
-            session.merge(StudyArtifact(study_id=study.id, name=f"{name}.{fmt}",
-                                        media_type=media_type,
-                                        content=study_figure(name, rows, axes, fmt),
-                                        created_at=now))
+    for (name, fmt), content in figures.items():
+        session.merge(StudyArtifact(study_id=study.id, name=f"{name}.{fmt}",
+                                    media_type=PLOT_FORMATS[fmt], content=content,
+                                    created_at=now))
+
+
+class _DrawingFailed(RuntimeError):
+    """A figure could not be drawn from the study's summary (no database error)."""
 
 
 def draw_study_plots(settings: Settings, study_id: str) -> bool:

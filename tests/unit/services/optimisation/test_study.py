@@ -348,3 +348,22 @@ def test_a_purged_study_takes_its_plots_with_it(settings):
     assert _artifacts(settings, study_id)
     purged, _ = purge(settings, utcnow() + timedelta(days=1), batch=10)
     assert purged.studies == 1 and _artifacts(settings, study_id) == {}
+
+
+def test_a_plot_that_cannot_be_drawn_leaves_the_cell_completed_and_stores_no_plot(settings,
+                                                                                  monkeypatch):
+    from services.optimisation.study import plots
+
+    def broken(name, rows, axes, fmt):
+        if name == "composition":
+            raise ValueError("a figure bug")
+        return b"drawn"
+
+    monkeypatch.setattr(plots, "study_figure", broken)
+    study_id = _study(settings, cells=1, running=1)
+    with session_scope(settings) as session:
+        cell = cell_jobs(session, study_id)[0].id
+    assert _complete_with_hook(settings, cell) == []
+    with session_scope(settings) as session:
+        assert jobs.get_job(session, cell).status == "completed"
+    assert _artifacts(settings, study_id) == {}  # none, not some: the reconciler's task redraws
