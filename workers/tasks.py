@@ -63,15 +63,22 @@ def survivability_analysis(job_id: str) -> None:
     _release_after(job_id)
 
 
+def _fail_optimisation(job_id: str):
+    return lambda error_type, message: orchestrator.fail(settings, job_id, error_type, message,
+                                                         _send)
+
+
 @app.task(name=queue.OPTIMISATION_STEP, **STEP)
 def optimisation_step(job_id: str, generation: int) -> None:
-    guarded(settings, job_id, lambda: orchestrator.step(settings, job_id, generation, _send))
+    guarded(settings, job_id, lambda: orchestrator.step(settings, job_id, generation, _send),
+            _fail_optimisation(job_id))
     _release_after(job_id)
 
 
 def _evaluate(job_id: str, generation: int, half: str, chunk: int) -> None:
     guarded(settings, job_id,
-            lambda: evaluation.evaluate_chunk(settings, job_id, generation, half, chunk, _send))
+            lambda: evaluation.evaluate_chunk(settings, job_id, generation, half, chunk, _send),
+            _fail_optimisation(job_id))
 
 
 @app.task(name=queue.EVALUATE_DEMISE, **EVALUATION)

@@ -94,15 +94,20 @@ def check_finite(result, path: str = "result") -> None:
             check_finite(value, f"{path}[{k}]")
 
 
-def guarded(settings: Settings, job_id: str, work: Callable[[], None]) -> None:
+def guarded(settings: Settings, job_id: str, work: Callable[[], None],
+            fail: Callable[[str, str], None] | None = None) -> None:
     """Run one step of a multi-task job; a deterministic error fails the job with its reason
-    (transient ones propagate, and the task retries)."""
+    (transient ones propagate, and the task retries): ``fail(error type, message)``, or
+    :func:`services.platform.jobs.fail_job` when the job's engine has no way of its own."""
     try:
         work()
     except TRANSIENT_ERRORS:
         raise
     except Exception as exc:
         log.exception("job %s failed", job_id)
+        if fail is not None:
+            fail(type(exc).__name__, str(exc))
+            return
         with session_scope(settings) as session:
             jobs.fail_job(session, job_id, type(exc).__name__, str(exc))
 

@@ -16,8 +16,9 @@ A job is a sequence of generation records (``optimisation_generations``), each w
   record k + 1; after the last generation it stores the front and its plots with the job.
 
 The search is the job's :class:`~.algorithm.Algorithm` (NSGA-II, or a design-space sweep: one
-generation whose candidates are the grid); the machine never asks which. When the step
-finishes a job (completed or cancelled) it runs the completion hooks registered for the job's
+generation whose candidates are the grid); the machine never asks which. When the engine
+finishes a job (completed, cancelled, or failed by a step or an evaluation task: :func:`fail`)
+it runs the completion hooks registered for the job's
 kind (:mod:`services.platform.hooks`) in the same transaction, and sends what they ask for once
 committed: a study's cell releases the study's next cells that way.
 
@@ -315,6 +316,16 @@ def _finish(session: Session, p: JobProblem, job_id: str, generation: int,
     if jobs.complete_job(session, job_id, result, progress=counts, artifacts=artifacts,
                          commit=False):
         _after_finish(session, job_id, send)
+
+
+def fail(settings: Settings, job_id: str, error_type: str, message: str, send: Send) -> None:
+    """Fail the job (a step or an evaluation task met a deterministic error) and run its
+    completion hooks, in one transaction."""
+    with session_scope(settings) as session:
+        if jobs.fail_job(session, job_id, error_type, message, commit=False):
+            _after_finish(session, job_id, send)
+        else:
+            session.commit()
 
 
 def _after_finish(session: Session, job_id: str, send: Send) -> None:

@@ -201,8 +201,10 @@ def get_artifact(session: Session, job_id: str, name: str) -> JobArtifact | None
 
 
 def fail_job(session: Session, job_id: str, error_type: str, message: str,
-             detail: Any = None) -> bool:
-    return _finish(session, job_id, "failed",
+             detail: Any = None, commit: bool = True) -> bool:
+    """Mark the job failed with its reason; False if it was final already. ``commit=False``
+    as for :func:`cancel_job`."""
+    return _finish(session, job_id, "failed", commit=commit,
                    error={"type": error_type, "message": message, "detail": detail})
 
 

@@ -3,10 +3,12 @@
 and never loads matplotlib for them.
 
 Two ways in, one drawing: the cells' completion hook (:func:`cell_finished`, run by the
-orchestrator in the transaction that finishes a cell) draws them when that cell was the last,
-so a reader sees the study final and its plots together; the reconciler sends the
-``study_plots`` task (:func:`draw_study_plots`) for a study that became final otherwise (a cell
-failed by its evaluation task or a lost worker, or a study finished before this table existed).
+orchestrator in the transaction that finishes a cell: completed, cancelled, or failed by its
+step or an evaluation task) draws them when that cell was the last, so a reader sees the study
+final and its plots together; the reconciler sends the ``study_plots`` task
+(:func:`draw_study_plots`) for a study that became final otherwise (a cell failed by the
+reconciler for a lost worker, cells cancelled by the gateway before they were released, a
+plot that could not be drawn, or a study finished before this table existed).
 """
 
 from __future__ import annotations

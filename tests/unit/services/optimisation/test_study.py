@@ -367,3 +367,25 @@ def test_a_plot_that_cannot_be_drawn_leaves_the_cell_completed_and_stores_no_plo
     with session_scope(settings) as session:
         assert jobs.get_job(session, cell).status == "completed"
     assert _artifacts(settings, study_id) == {}  # none, not some: the reconciler's task redraws
+
+
+def test_a_cell_the_engine_fails_runs_the_hooks_of_its_kind_too(settings, monkeypatch):
+    from services.optimisation import orchestrator
+    from services.optimisation.study.artifacts import cell_finished
+    from services.platform import hooks
+    from services.platform.queue import OPTIMISATION_STEP
+
+    monkeypatch.setattr(hooks, "_hooks", {})
+    hooks.on_finish("optimisation", cell_finished)  # as the workers' composition root does
+    study_id = _study(settings, cells=2, running=1)
+    with session_scope(settings) as session:
+        cells = [r.id for r in cell_jobs(session, study_id)]
+    sent = []
+    orchestrator.fail(settings, cells[0], "ValueError", "a model error", lambda *a: sent.append(a))
+    assert sent == [(OPTIMISATION_STEP, cells[1], 0)]
+    orchestrator.fail(settings, cells[1], "ValueError", "a model error", lambda *a: sent.append(a))
+    orchestrator.fail(settings, cells[1], "ValueError", "again", lambda *a: sent.append(a))
+    assert len(sent) == 1 and len(_artifacts(settings, study_id)) == 6
+    with session_scope(settings) as session:
+        assert study_view(session, session.get(Study, study_id))["status"] == "failed"
+        assert jobs.get_job(session, cells[1]).error["message"] == "a model error"
