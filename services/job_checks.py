@@ -43,7 +43,7 @@ def check_scenario(settings: Settings, scenario, materials: Mapping[str, Materia
     """A tank scenario, with this deployment's limit of samples per design and population (its
     uncertainty block)."""
     from services.analyses.casualty.risk import deployment_population
-    from services.optimisation.scenario import check_scenario as check
+    from services.optimisation.scenario_checks import check_scenario as check
 
     check(scenario, materials, settings.max_robust_samples, deployment_population(settings))
 

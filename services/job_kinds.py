@@ -75,12 +75,13 @@ _OPTIMISATION_STEP = Task(queue.OPTIMISATION_STEP, "orchestrator")
 _EVALUATIONS = (Task(queue.EVALUATE_DEMISE, "demise"),
                 Task(queue.EVALUATE_SURVIVABILITY, "survivability"))
 _OPTIMISATION_RECONCILE = "services.optimisation.reconcile:reconcile"
+_OPTIMISATION_FAIL = "services.optimisation.orchestrator:fail"
 
 register(JobKind(
     name=KIND_OPTIMISATION, title="optimisation",
     first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
     step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
-    reconcile=_OPTIMISATION_RECONCILE,
+    reconcile=_OPTIMISATION_RECONCILE, fail=_OPTIMISATION_FAIL,
     prefix="/v1/optimisations", tag="optimisation",
     request="services.optimisation.scenario:Scenario",
     check="services.job_checks:check_scenario",
@@ -100,7 +101,7 @@ register(JobKind(
     name=KIND_DESIGN_SWEEP, title="design-space sweep",
     first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
     step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
-    reconcile=_OPTIMISATION_RECONCILE,
+    reconcile=_OPTIMISATION_RECONCILE, fail=_OPTIMISATION_FAIL,
     prefix="/v1/sweeps", tag="sweeps",
     check="services.job_checks:check_design_sweep",
     job_input="services.optimisation.job_input:design_sweep_input",

@@ -9,8 +9,11 @@ from __future__ import annotations
 
 from services.analyses.runner import TRANSIENT_ERRORS, guarded, run_job
 from services.analyses.campaign import jobs as campaign_jobs
-from services.optimisation import evaluation
-from services.platform import dispatch, kinds, queue, reconciler, retention
+from services.optimisation import evaluation, orchestrator
+from services.optimisation.job_input import KIND_OPTIMISATION
+from services.optimisation.study import artifacts as study_artifacts
+from services.optimisation.study import reconcile as study_reconciler
+from services.platform import dispatch, hooks, kinds, queue, reconciler, retention
 from services.platform.kinds import JobKind
 from workers.celery_app import app, settings
 from workers.limits import time_limits
@@ -19,6 +22,10 @@ RETRY = {"autoretry_for": TRANSIENT_ERRORS, "retry_backoff": True, "retry_backof
          "max_retries": 8}
 EVALUATION = RETRY | time_limits(settings, "evaluation")
 STEP = RETRY | time_limits(settings, "step")
+
+
+# a study's cell, finishing, releases the study's next cells (and, the last, draws its plots)
+hooks.on_finish(KIND_OPTIMISATION, study_artifacts.cell_finished)
 
 
 def _send(task_name: str, *args) -> None:
@@ -44,9 +51,18 @@ def first_step(kind: JobKind):
     @app.task(name=kind.first_task.name, **RETRY | time_limits(settings, kind.time_limit))
     def step(job_id: str, *args) -> None:
         guarded(settings, job_id,
-                lambda: kinds.resolve(kind.step)(settings, job_id, *args, _send))
+                lambda: kinds.resolve(kind.step)(settings, job_id, *args, _send),
+                _fail(kind, job_id))
         _release_after(job_id)
     return step
+
+
+def _fail(kind: JobKind, job_id: str):
+    """The kind's own way to fail a job (its completion hooks run), or None: plainly."""
+    if kind.fail is None:
+        return None
+    fail = kinds.resolve(kind.fail)
+    return lambda error_type, message: fail(settings, job_id, error_type, message, _send)
 
 
 #: every kind's first task, by name (kinds sharing one, optimisation and design sweep, share it)
@@ -59,7 +75,8 @@ for _kind in kinds.kinds():
 
 def _evaluate(job_id: str, generation: int, half: str, chunk: int) -> None:
     guarded(settings, job_id,
-            lambda: evaluation.evaluate_chunk(settings, job_id, generation, half, chunk, _send))
+            lambda: evaluation.evaluate_chunk(settings, job_id, generation, half, chunk, _send),
+            _fail(kinds.kind(KIND_OPTIMISATION), job_id))
 
 
 @app.task(name=queue.EVALUATE_DEMISE, **EVALUATION)
@@ -72,6 +89,11 @@ def evaluate_survivability(job_id: str, generation: int, half: str, chunk: int) 
     _evaluate(job_id, generation, half, chunk)
 
 
+@app.task(name=queue.STUDY_PLOTS, **STEP)
+def study_plots(study_id: str) -> None:
+    study_artifacts.draw_study_plots(settings, study_id)
+
+
 @app.task(name=queue.CAMPAIGN_CHUNK, **EVALUATION)
 def campaign_chunk(job_id: str, chunk: int) -> None:
     guarded(settings, job_id, lambda: campaign_jobs.run_chunk(settings, job_id, chunk, _send))
@@ -79,7 +101,8 @@ def campaign_chunk(job_id: str, chunk: int) -> None:
 
 @app.task(name=queue.RECONCILE, ignore_result=True, **time_limits(settings, "step"))
 def reconcile() -> dict:
-    return reconciler.reconcile(settings, _send)
+    # the job kinds' hooks, then the studies' (cells released, plots of final studies drawn)
+    return reconciler.reconcile(settings, _send) | study_reconciler.reconcile(settings, _send)
 
 
 @app.task(name=queue.PURGE, **STEP)

@@ -69,6 +69,9 @@ class JobKind:
     step: str | None = None
     tasks: tuple[Task, ...] = ()
     reconcile: str | None = None
+    #: ``fail(settings, job_id, error_type, message, send)``: how the kind's engine fails a job
+    #: its step or task met a deterministic error with (its completion hooks run); None: plainly
+    fail: str | None = None
     time_limit: str = "analysis"  # the first task's time limits (workers.limits)
     # -- the gateway ------------------------------------------------------------------------
     prefix: str | None = None  # no prefix: no routes (a study's cells are optimisations)

@@ -24,8 +24,10 @@ CAMPAIGN_STEP = "demisurv.orchestrator.campaign_step"
 CAMPAIGN_CHUNK = "demisurv.demise.campaign_chunk"
 RECONCILE = "demisurv.orchestrator.reconcile"
 PURGE = "demisurv.orchestrator.purge"
-#: the platform's own tasks (run by the orchestrator's beat) -> queue
-PLATFORM_TASKS = {RECONCILE: "orchestrator", PURGE: "orchestrator"}
+STUDY_PLOTS = "demisurv.orchestrator.study_plots"
+#: the tasks of no job kind -> queue: the platform's own (run by the orchestrator's beat) and
+#: the drawing of a finished study's plots (a study is cells of the optimisation kind)
+PLATFORM_TASKS = {RECONCILE: "orchestrator", PURGE: "orchestrator", STUDY_PLOTS: "orchestrator"}
 #: An optimisation's evaluation task of each half (a design's halves run on their own queues).
 EVALUATE_TASKS = {"demise": EVALUATE_DEMISE, "survivability": EVALUATE_SURVIVABILITY}
 
