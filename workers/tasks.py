@@ -12,7 +12,7 @@ from services.analyses.runner import (KIND_CASUALTY, KIND_MISSION_SWEEP, KIND_RE
 from services.analyses import reconcile as job_reconciler
 from services.analyses.campaign import jobs as campaign_jobs
 from services.optimisation import evaluation, orchestrator, reconcile as reconciler
-from services.platform import dispatch, leases, queue, retention
+from services.platform import barrier, dispatch, leases, queue, retention
 from services.platform.db import session_scope
 from workers.celery_app import app, settings
 from workers.limits import time_limits
@@ -93,7 +93,7 @@ def reconcile() -> dict:
     with session_scope(settings) as session:
         survey = leases.survey(settings, session.connection())
     return (reconciler.reconcile(settings, _send, survey)
-            | campaign_jobs.reconcile(settings, _send, survey)
+            | barrier.reconcile(settings, _send, survey)
             | job_reconciler.reconcile(settings, _send, survey)
             | dispatch.reconcile(settings, _send))
 

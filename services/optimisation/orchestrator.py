@@ -15,8 +15,9 @@ A job is a sequence of generation records (``optimisation_generations``), each w
   function of the stored population, fitness and RNG state, :mod:`.optimiser`) and writes
   record k + 1; after the last generation it stores the front and its plots with the job.
 
-:mod:`.reconcile` re-sends what a running job is missing. A design-space sweep is the same
-machine with one generation whose candidates are the grid.
+A generation's evaluation tasks are a round of the database barrier (services.platform.barrier),
+which counts them down, hands off and re-sends what a running job is missing. A design-space
+sweep is the same machine with one generation whose candidates are the grid.
 """
 
 from __future__ import annotations
@@ -36,7 +37,8 @@ from services.optimisation.job_input import KIND_DESIGN_SWEEP
 from services.optimisation.job_problem import JobProblem, job_problem
 from services.optimisation.results import front_of, hypervolume_of
 from services.optimisation.study.jobs import release
-from services.platform import jobs
+from services.platform import barrier, jobs
+from services.platform.barrier import GENERATIONS
 from services.platform.db import session_scope
 from services.platform.orm import (FINAL_STATUSES, EvaluationTask, Job, JSONType,
                                    OptimisationGeneration, UTCDateTime, utcnow)
@@ -69,7 +71,6 @@ _JOB_PROGRESS = (update(_jobs)
                                                   bindparam("p_now", type_=UTCDateTime)),
                          updated_at=bindparam("p_now", type_=UTCDateTime)))
 _INSERT_RECORD = insert(_generations)
-_INSERT_TASKS = insert(_tasks)
 _GENERATION_TASKS = select(_tasks.c.kind, _tasks.c.compute_s, _tasks.c.scores).where(
     _tasks.c.job_id == bindparam("p_job_id"), _tasks.c.generation == bindparam("p_generation"))
 
@@ -185,13 +186,10 @@ def _create_record(connection: Connection, settings: Settings, p: JobProblem, jo
     keys, known, tasks, stats = _dispatch(connection, settings, p, job_id, generation, candidates,
                                           cost, found)
     stats["step_s"] = time.perf_counter() - started
-    record = _record(job_id, generation, "evaluating" if tasks else "evaluated", population,
-                     fitness, candidates, keys, rng_state, stats, known)
-    connection.execute(_INSERT_RECORD, record)
-    if tasks:
-        connection.execute(_INSERT_TASKS, tasks)
-    return record, [(EVALUATE_TASKS[t["kind"]], job_id, generation, t["kind"], t["chunk"])
-                    for t in tasks]
+    record = _record(job_id, generation, "evaluating", population, fitness, candidates, keys,
+                     rng_state, stats, known)
+    # the generation is a round of the barrier: its tasks are counted down as they finish
+    return barrier.open_round(connection, GENERATIONS, record, tasks)
 
 
 def _record(job_id, generation, status, population, fitness, candidates, candidate_keys,
@@ -214,7 +212,8 @@ def _dispatch(connection: Connection, settings: Settings, p: JobProblem, job_id:
               ) -> tuple[list[str], dict, list[dict], dict]:
     """The candidates' design keys; the scores the cache holds of the halves not sent (half ->
     key -> score); the evaluation tasks of the others (rows to insert), each half in as many
-    chunks as its estimated model time is worth (:func:`_chunks`); and the generation's counts.
+    chunks as its estimated model time is worth (:func:`_chunks`; the barrier adds their
+    bookkeeping); and the generation's counts.
     ``found``: the scores of the generation before's candidates, which the cache holds (an
     offspring identical to one of them is not looked up)."""
     decoded = p.designs(candidates)
@@ -227,7 +226,6 @@ def _dispatch(connection: Connection, settings: Settings, p: JobProblem, job_id:
             if getattr(row, half):
                 known[half][k] = score_of(half, row._mapping)
     tasks: list[dict] = []
-    now = utcnow()
     for half in HALVES:
         missing = [k for k in sorted(designs)
                    if settings.dispatch_cached_designs or k not in known[half]]
@@ -236,9 +234,8 @@ def _dispatch(connection: Connection, settings: Settings, p: JobProblem, job_id:
         # benchmark that sends cached designs through the queues (dispatch_cached_designs)
         # sends their scores with them: the task reports them and runs no model (SERVICE.md 5)
         tasks += [{"job_id": job_id, "generation": generation, "kind": half, "chunk": chunk,
-                   "design_keys": part, "done": False, "sent_at": now, "finished_at": None,
-                   "compute_s": None, "scores": {k: known[half][k] for k in part
-                                                 if k in known[half]}}
+                   "design_keys": part, "finished_at": None, "compute_s": None,
+                   "scores": {k: known[half][k] for k in part if k in known[half]}}
                   for chunk in range(chunks) for part in [missing[chunk::chunks]]]
     cached_count = sum(k in known["demise"] and k in known["survivability"] for k in designs)
     stats = {"designs": len(candidates), "unique": len(designs), "cached": cached_count,

@@ -34,13 +34,13 @@ from sqlalchemy import Table, and_, bindparam, func, select, text, update
 from sqlalchemy.engine import Connection, Engine
 
 from services.platform.db import get_engine
-from services.platform.orm import CampaignChunk, EvaluationTask, Job, UTCDateTime, utcnow
+from services.platform.orm import Job, UTCDateTime, utcnow
 from services.platform.queue import BrokerContents
 from services.platform.settings import Settings
 
 log = logging.getLogger(__name__)
 
-_jobs, _tasks, _chunks = Job.__table__, EvaluationTask.__table__, CampaignChunk.__table__
+_jobs = Job.__table__
 
 _HELD = text("SELECT (classid::bigint << 32) | objid::bigint FROM pg_locks "
              "WHERE locktype = 'advisory' AND objsubid = 1 AND granted "
@@ -73,15 +73,7 @@ def job_unit(job_id: str, kind: str) -> Unit:
     return Unit(kind, f"job:{job_id}", _jobs, {"p_id": job_id})
 
 
-def evaluation_unit(job_id: str, generation: int, half: str, chunk: int) -> Unit:
-    return Unit(f"evaluation:{half}", f"evaluation:{job_id}:{generation}:{half}:{chunk}", _tasks,
-                {"p_job_id": job_id, "p_generation": generation, "p_kind": half,
-                 "p_chunk": chunk})
-
-
-def campaign_chunk_unit(job_id: str, chunk: int) -> Unit:
-    return Unit("campaign_chunk", f"campaign:{job_id}:{chunk}", _chunks,
-                {"p_job_id": job_id, "p_chunk": chunk})
+# a multi-task kind's units are made by its barrier (services.platform.barrier.Barrier.lease)
 
 
 def _row_of(table: Table):
@@ -107,11 +99,24 @@ def _claim_statement(table: Table, postgres: bool):
     return update(table).where(condition).values(**values).returning(table.c.attempts)
 
 
-# built once (composing statements costs more CPU than PostgreSQL takes to run them)
-_CLAIMS = {(table.name, postgres): _claim_statement(table, postgres)
-           for table in (_jobs, _tasks, _chunks) for postgres in (False, True)}
-_UNCOUNTS = {table.name: update(table).where(_row_of(table))
-             .values(attempts=table.c.attempts - 1) for table in (_jobs, _tasks, _chunks)}
+# built once per table (composing statements costs more CPU than PostgreSQL takes to run them)
+_CLAIMS: dict[tuple[str, bool], object] = {}
+_UNCOUNTS: dict[str, object] = {}
+
+
+def _claim(table: Table, postgres: bool):
+    found = _CLAIMS.get((table.name, postgres))
+    if found is None:
+        found = _CLAIMS.setdefault((table.name, postgres), _claim_statement(table, postgres))
+    return found
+
+
+def _uncount_statement(table: Table):
+    found = _UNCOUNTS.get(table.name)
+    if found is None:
+        found = _UNCOUNTS.setdefault(table.name, update(table).where(_row_of(table))
+                                     .values(attempts=table.c.attempts - 1))
+    return found
 _UNLOCK_ALL = text("SELECT pg_advisory_unlock_all()")
 
 
@@ -138,7 +143,7 @@ def hold(settings: Settings, unit: Unit) -> Iterator[int | None]:
     engine = _lease_engine(settings)
     postgres = engine.dialect.name == "postgresql"
     with engine.connect() as connection:
-        attempts = connection.execute(_CLAIMS[unit.table.name, postgres], unit.row | {
+        attempts = connection.execute(_claim(unit.table, postgres), unit.row | {
             "p_now": utcnow(), "p_key": unit.key}).scalar()
         try:
             yield attempts
@@ -153,7 +158,7 @@ def hold(settings: Settings, unit: Unit) -> Iterator[int | None]:
 
 def _uncount(connection: Connection, unit: Unit) -> None:
     try:
-        connection.execute(_UNCOUNTS[unit.table.name], unit.row)
+        connection.execute(_uncount_statement(unit.table), unit.row)
     except Exception:  # the database went away: the start stays counted
         log.warning("could not un-count the start of %s", unit.name, exc_info=True)
 
