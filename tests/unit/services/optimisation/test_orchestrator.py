@@ -1,0 +1,114 @@
+"""An optimisation job driven through its step and evaluation tasks in this process, on
+SQLite, with every message the step and tasks send recorded and delivered: one generation
+record per step, one hand-off per generation however often its tasks are delivered, the same
+front whether or not every message arrives twice."""
+
+import copy
+
+import pytest
+from sqlalchemy import func, select
+from tank_fixtures import REFERENCE_SCENARIO
+
+from services.optimisation import evaluation, orchestrator
+from services.optimisation.job_input import KIND_OPTIMISATION
+from services.platform import jobs
+from services.platform.db import session_scope
+from services.platform.migrate import upgrade
+from services.platform.orm import EvaluationTask, Job, OptimisationGeneration
+from services.platform.queue import EVALUATE_TASKS, OPTIMISATION_STEP
+
+GENERATIONS = 2
+
+
+def submit(settings) -> str:
+    scenario = copy.deepcopy(REFERENCE_SCENARIO)
+    scenario["optimiser"] |= {"population": 8, "generations": GENERATIONS}
+    with session_scope(settings) as session:
+        return jobs.create_job(session, KIND_OPTIMISATION, {"scenario": scenario}).id
+
+
+def deliver(settings, message, send) -> None:
+    name, *args = message
+    if name == OPTIMISATION_STEP:
+        orchestrator.step(settings, *args, send)
+    else:
+        assert name == EVALUATE_TASKS[args[2]]
+        evaluation.evaluate_chunk(settings, *args, send)
+
+
+def drive(settings, job_id: str, twice: bool = False) -> list[tuple]:
+    """Deliver messages until none is left (each twice with ``twice``); every one sent."""
+    sent: list[tuple] = []
+    pending = [(OPTIMISATION_STEP, job_id, 0)]
+
+    def send(*message) -> None:
+        sent.append(message)
+        pending.append(message)
+
+    while pending:
+        message = pending.pop(0)
+        for _ in range(2 if twice else 1):
+            deliver(settings, message, send)
+    return sent
+
+
+def job(settings, job_id: str) -> Job:
+    with session_scope(settings) as session:
+        return session.get(Job, job_id)
+
+
+@pytest.fixture
+def s(settings):
+    return settings.model_copy(update={"evaluation_tasks_per_queue": 2})
+
+
+def test_a_step_writes_its_generation_and_sends_its_tasks_once(s):
+    job_id = submit(s)
+    sent: list[tuple] = []
+    orchestrator.step(s, job_id, 0, lambda *m: sent.append(m))
+    assert sorted(sent) == sorted((EVALUATE_TASKS[half], job_id, 0, half, chunk)
+                                  for half in EVALUATE_TASKS for chunk in range(2))
+    with session_scope(s) as session:
+        record = session.get(OptimisationGeneration, (job_id, 0))
+        assert (record.status, record.tasks_left) == ("evaluating", 4)
+        assert session.scalar(select(func.count()).select_from(EvaluationTask).where(
+            EvaluationTask.job_id == job_id)) == 4
+    again: list[tuple] = []
+    orchestrator.step(s, job_id, 0, lambda *m: again.append(m))  # a duplicate step
+    orchestrator.step(s, job_id, 1, lambda *m: again.append(m))  # an early one
+    assert again == []
+
+
+def test_the_last_evaluation_task_of_a_generation_hands_off_once(s):
+    job_id = submit(s)
+    tasks: list[tuple] = []
+    orchestrator.step(s, job_id, 0, lambda *m: tasks.append(m))
+    handoffs: list[tuple] = []
+    for i, message in enumerate(tasks):
+        deliver(s, message, lambda *m: handoffs.append(m))
+        deliver(s, message, lambda *m: handoffs.append(m))  # a redelivery counts nothing
+        assert handoffs == ([] if i < len(tasks) - 1 else [(OPTIMISATION_STEP, job_id, 1)])
+    with session_scope(s) as session:
+        record = session.get(OptimisationGeneration, (job_id, 0))
+        assert (record.status, record.tasks_left) == ("evaluated", 0)
+
+
+def test_an_optimisation_runs_to_its_front_through_its_steps_and_tasks(s):
+    job_id = submit(s)
+    sent = drive(s, job_id)
+    steps = [m for m in sent if m[0] == OPTIMISATION_STEP]
+    assert steps == [(OPTIMISATION_STEP, job_id, g) for g in range(1, GENERATIONS + 1)]
+    done = job(s, job_id)
+    assert done.status == "completed" and done.result["front"]
+    assert done.result["generations"] == GENERATIONS
+
+
+def test_every_message_delivered_twice_gives_the_same_front(s, tmp_path):
+    other = s.model_copy(update={"data_dir": tmp_path / "other"})  # its own design cache
+    upgrade(other.sqlalchemy_url)
+    once, twice = submit(s), submit(other)
+    drive(s, once)
+    sent = drive(other, twice, twice=True)
+    assert [m for m in sent if m[0] == OPTIMISATION_STEP] == [
+        (OPTIMISATION_STEP, twice, g) for g in range(1, GENERATIONS + 1)]
+    assert job(other, twice).result["front"] == job(s, once).result["front"]
