@@ -6,7 +6,7 @@ input document), quality (Pareto filter, hypervolume).
 
 Run by the workers: problem (sizing, the two halves, constraints, fitness), optimiser (the
 NSGA-II step, DEAP), job_problem (a job's problem, once per process), orchestrator (the step
-of the generation state machine), evaluation (the evaluation tasks and their count-down),
-design_cache, reconcile, plots; local (the same optimisation in a process pool); study/ (a
-parametric study, one optimisation per cell).
+of the generation state machine), evaluation (the evaluation tasks, units of the platform's
+barrier), design_cache, reconcile (the studies' cells), plots; local (the same optimisation in
+a process pool); study/ (a parametric study, one optimisation per cell).
 """

@@ -113,7 +113,7 @@ def celery_config(settings: Settings) -> dict:
         "worker_hijack_root_logger": False,
         "worker_send_task_events": False,
         "enable_utc": True,
-        # The reconciler (services.optimisation.reconcile), run by the beat embedded in the
+        # The reconciler (workers.tasks.reconcile), run by the beat embedded in the
         # orchestrator worker (`demisurv worker --beat`).
         "beat_schedule": beat_schedule(settings),
         "beat_schedule_filename": str(settings.data_dir / "celerybeat-schedule"),

@@ -217,6 +217,7 @@ def test_the_reconciler_sends_no_waiting_cell_and_releases_cells_a_failed_one_le
     from datetime import timedelta
 
     from services.optimisation.reconcile import reconcile
+    from services.platform import barrier
     from services.platform.leases import Survey
     from services.platform.orm import utcnow
     from services.platform.queue import BrokerContents
@@ -228,7 +229,8 @@ def test_the_reconciler_sends_no_waiting_cell_and_releases_cells_a_failed_one_le
     study_id = _study(settings, cells=4, running=2)
     sent = []
     # every first step "lost": stale an hour on; only the two released cells are sent again
-    counts = reconcile(settings, lambda *args: sent.append(args), survey(3600))
+    counts = barrier.reconcile(settings, lambda *args: sent.append(args), survey(3600))
+    assert reconcile(settings, lambda *args: sent.append(args), survey(3600))["cells"] == 0
     with session_scope(settings) as session:
         rows = cell_jobs(session, study_id)
         assert counts["steps"] == 2 and {args[1] for args in sent} == {rows[0].id, rows[1].id}

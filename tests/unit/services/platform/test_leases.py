@@ -6,6 +6,7 @@ from datetime import timedelta
 import pytest
 
 from services.platform import jobs, leases
+from services.platform.barrier import GENERATIONS
 from services.platform.db import session_scope
 from services.platform.orm import Job, utcnow
 
@@ -55,7 +56,8 @@ def test_without_leases_a_started_unit_dies_only_after_the_stale_bound(settings)
 
 
 def test_lock_keys_are_signed_64_bit_and_differ_per_unit():
-    keys = {leases.evaluation_unit("j", g, "demise", c).key for g in range(50) for c in range(8)}
+    keys = {GENERATIONS.lease("j", {"generation": g, "kind": "demise", "chunk": c}).key
+            for g in range(50) for c in range(8)}
     assert len(keys) == 400
     assert all(-(1 << 63) <= k < (1 << 63) for k in keys)
 
