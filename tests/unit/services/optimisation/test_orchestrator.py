@@ -112,3 +112,27 @@ def test_every_message_delivered_twice_gives_the_same_front(s, tmp_path):
     assert [m for m in sent if m[0] == OPTIMISATION_STEP] == [
         (OPTIMISATION_STEP, twice, g) for g in range(1, GENERATIONS + 1)]
     assert job(other, twice).result["front"] == job(s, once).result["front"]
+
+
+def test_the_reconciler_resends_a_lost_evaluation_task_with_its_arguments(s):
+    from datetime import timedelta
+
+    from services.platform import barrier
+    from services.platform.leases import Survey
+    from services.platform.orm import utcnow
+
+    class NoBroker:
+        def holds_job(self, job_id):
+            return False
+
+    job_id = submit(s)
+    tasks: list[tuple] = []
+    orchestrator.step(s, job_id, 0, lambda *m: tasks.append(m))
+    for message in tasks[1:]:
+        deliver(s, message, lambda *m: None)
+    sent: list[tuple] = []
+    later = Survey(s, None, NoBroker(), utcnow() + timedelta(seconds=s.reconcile_stale_s + 1))
+    counts = barrier.reconcile(s, lambda *m: sent.append(m), later)
+    assert sent == tasks[:1] and counts["tasks"] == 1 and counts["steps"] == 0
+    deliver(s, sent[0], lambda *m: sent.append(m))  # the re-sent task is the last: hand-off
+    assert sent[1:] == [(OPTIMISATION_STEP, job_id, 1)]
