@@ -74,14 +74,15 @@ register(JobKind(
 _OPTIMISATION_STEP = Task(queue.OPTIMISATION_STEP, "orchestrator")
 _EVALUATIONS = (Task(queue.EVALUATE_DEMISE, "demise"),
                 Task(queue.EVALUATE_SURVIVABILITY, "survivability"))
-_OPTIMISATION_RECONCILE = "services.optimisation.reconcile:reconcile"
+#: the database barrier re-sends what every multi-task kind's running jobs are missing
+_BARRIER_RECONCILE = "services.platform.barrier:reconcile"
 _OPTIMISATION_FAIL = "services.optimisation.orchestrator:fail"
 
 register(JobKind(
     name=KIND_OPTIMISATION, title="optimisation",
     first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
     step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
-    reconcile=_OPTIMISATION_RECONCILE, fail=_OPTIMISATION_FAIL,
+    reconcile=_BARRIER_RECONCILE, fail=_OPTIMISATION_FAIL,
     prefix="/v1/optimisations", tag="optimisation",
     request="services.optimisation.scenario:Scenario",
     check="services.job_checks:check_scenario",
@@ -101,7 +102,7 @@ register(JobKind(
     name=KIND_DESIGN_SWEEP, title="design-space sweep",
     first_task=_OPTIMISATION_STEP, first_args=(0,), time_limit="step",
     step="services.optimisation.orchestrator:step", tasks=_EVALUATIONS,
-    reconcile=_OPTIMISATION_RECONCILE, fail=_OPTIMISATION_FAIL,
+    reconcile=_BARRIER_RECONCILE, fail=_OPTIMISATION_FAIL,
     prefix="/v1/sweeps", tag="sweeps",
     check="services.job_checks:check_design_sweep",
     job_input="services.optimisation.job_input:design_sweep_input",
@@ -112,7 +113,7 @@ register(JobKind(
     first_task=Task(queue.CAMPAIGN_STEP, "orchestrator"), first_args=(0,), time_limit="step",
     step="services.analyses.campaign.jobs:step",
     tasks=(Task(queue.CAMPAIGN_CHUNK, "demise"),),
-    reconcile="services.analyses.campaign.jobs:reconcile",
+    reconcile=_BARRIER_RECONCILE,
     prefix="/v1/reentry-campaigns", tag="demise",
     request="services.analyses.campaign.schema:CampaignConfig",
     check="services.job_checks:check_campaign",

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from services.analyses.runner import TRANSIENT_ERRORS, guarded, run_job
 from services.analyses.campaign import jobs as campaign_jobs
-from services.optimisation import evaluation, orchestrator
+from services.optimisation import evaluation
 from services.optimisation.job_input import KIND_OPTIMISATION
 from services.optimisation.study import artifacts as study_artifacts
 from services.optimisation.study import reconcile as study_reconciler

@@ -8,7 +8,7 @@ hypervolume).
 Run by the workers: problem (sizing, the two halves, constraints, fitness), optimiser (the
 NSGA-II step, DEAP), algorithm (the search interface: NSGA-II or the design-space sweep),
 job_problem (a job's problem, once per process), orchestrator (the step of the generation
-state machine), evaluation (the evaluation tasks and their count-down), design_cache,
-reconcile, plots; local (the same search in a process pool); study/ (a parametric study, one
+state machine), evaluation (the evaluation tasks, units of the platform's barrier),
+design_cache, plots; local (the same search in a process pool); study/ (a parametric study, one
 optimisation per cell, plugged in through a completion hook).
 """

@@ -96,7 +96,7 @@ def test_the_optimisation_engine_imports_nothing_of_studies():
     graph = _import_graph()
     engine = ("services.optimisation.orchestrator", "services.optimisation.evaluation",
               "services.optimisation.job_problem", "services.optimisation.local",
-              "services.optimisation.algorithm", "services.optimisation.reconcile")
+              "services.optimisation.algorithm", "services.platform.barrier")
     wrong = [f"{m} imports {t}" for m in engine for t in graph[m]
              if t.startswith("services.optimisation.study")]
     assert not wrong, "\n".join(wrong)

@@ -216,8 +216,8 @@ def test_cancelling_a_study_cancels_its_waiting_cells_and_asks_its_running_ones_
 def test_the_reconcilers_send_no_waiting_cell_and_release_cells_a_failed_one_left(settings):
     from datetime import timedelta
 
-    from services.optimisation.reconcile import reconcile
     from services.optimisation.study.reconcile import reconcile as reconcile_studies
+    from services.platform import barrier
     from services.platform.leases import Survey
     from services.platform.orm import utcnow
     from services.platform.queue import BrokerContents
@@ -229,7 +229,7 @@ def test_the_reconcilers_send_no_waiting_cell_and_release_cells_a_failed_one_lef
     study_id = _study(settings, cells=4, running=2)
     sent = []
     # every first step "lost": stale an hour on; only the two released cells are sent again
-    counts = reconcile(settings, lambda *args: sent.append(args), survey(3600))
+    counts = barrier.reconcile(settings, lambda *args: sent.append(args), survey(3600))
     with session_scope(settings) as session:
         rows = cell_jobs(session, study_id)
         assert counts["steps"] == 2 and {args[1] for args in sent} == {rows[0].id, rows[1].id}

@@ -17,13 +17,13 @@ def test_the_single_task_kinds_share_one_reconcile_hook_and_each_other_hook_runs
     hooks = reconciler.hooks()
     assert len(hooks) == len(set(hooks))
     assert reconciler.SINGLE_TASK in hooks
-    assert "services.optimisation.reconcile:reconcile" in hooks  # optimisation, design sweep
+    assert "services.platform.barrier:reconcile" in hooks  # optimisation, design sweep, campaign
 
 
 def test_every_dotted_name_of_a_declaration_resolves():
     for kind in kinds.kinds():
         for dotted in (kind.compute, kind.step, kind.reconcile, kind.request, kind.check,
-                       kind.job_input, kind.live_progress):
+                       kind.job_input, kind.live_progress, kind.fail):
             if dotted:
                 assert callable(kinds.resolve(dotted)), (kind.name, dotted)
 
