@@ -1,8 +1,8 @@
-"""Demisability index and ground-risk figures (MODELS.md 3.10)."""
+"""Demisability index and the final cross-section of a surviving object (MODELS.md 3.10); its
+casualty area is :func:`models.casualty.assessment.casualty_area`."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterable
 
 from models.demise.geometry import wetted_area
@@ -12,11 +12,6 @@ def mean_cross_section(shape: int, a: float, b: float, c: float) -> float:
     """Mean projected area (m^2) of a randomly tumbling convex object: A_w / 4 (Cauchy's
     theorem); used as the final cross-section A_i of a surviving object."""
     return 0.25 * wetted_area(shape, a, b, c)
-
-
-def casualty_area(cross_section_m2: float, human_cross_section_m2: float = 0.36) -> float:
-    """A_c = (sqrt(A_h) + sqrt(A_i))^2 (m^2), A_h = 0.36 m^2 (NASA-STD-8719.14)."""
-    return (math.sqrt(human_cross_section_m2) + math.sqrt(max(cross_section_m2, 0.0))) ** 2
 
 
 def liquid_mass_fraction(masses: Iterable[tuple[float, float, int]]) -> float:

@@ -33,9 +33,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from models.atmosphere import atmosphere_table
+from models.casualty.assessment import casualty_area
 from models.demise import coefficients as C
 from models.demise import dynamics as D
-from models.demise.casualty import casualty_area, liquid_mass_fraction, mean_cross_section
+from models.demise.casualty import liquid_mass_fraction, mean_cross_section
 from models.demise.integrator import STATUS_END, STATUS_EVENT, integrate
 from models.demise.objects import Component, InitialState, Options, Spacecraft
 from models.demise.packing import (

@@ -89,7 +89,7 @@ from models.survivability.geometry import box_structure
 from models.survivability.penetration import Scenario as SurvScenario
 from models.survivability.penetration import component_penetration
 from models.tanks import TankLayout, tank_layout
-from models.casualty.assessment import M2_PER_KM2
+from models.casualty.assessment import casualty_expectation
 from models.casualty.population import PopulationGrid, default_grid
 from services.analyses.casualty.risk import effective_density
 from services.analyses.provenance import demise_provenance, survivability_provenance
@@ -129,7 +129,8 @@ class ProblemContext:
                                  self.scenario.casualty.reentry_year)
 
     def casualty_expectation(self, casualty_area_m2: float) -> float:
-        return casualty_area_m2 / M2_PER_KM2 * self.effective_density_per_km2
+        """E_c of the tanks' casualty area (m^2) over this scenario's orbit and year."""
+        return casualty_expectation(casualty_area_m2, self.effective_density_per_km2)
 
     @property
     def tank_volume_m3(self) -> float:

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from models.casualty.assessment import M2_PER_KM2, effective_density_per_km2
+from models.casualty.assessment import casualty_expectation, effective_density_per_km2
 from models.casualty.population import PopulationGrid
 from models.demise import coefficients as C
 from models.demise.simulation import FlightContext, ParentPhase, fly_fragment_cached, simulate_parent
@@ -116,7 +116,7 @@ def robust_demise(samples: list[SampleFlight], design: Design, layout: TankLayou
     for k, sample in enumerate(samples):
         r = fly_tanks(sample, design, layout)
         demised[k] = r.demised
-        ec[k] = r.quantity * r.casualty_area_m2 / M2_PER_KM2 * sample.density_per_km2
+        ec[k] = casualty_expectation(r.quantity * r.casualty_area_m2, sample.density_per_km2)
         lmf[k] = 1.0 - r.final_mass_kg / r.initial_mass_kg
     k = int(demised.sum())
     above = int((ec > EC_LIMIT).sum())

@@ -25,16 +25,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from models.casualty.assessment import casualty_areas, casualty_expectation, effective_density_per_km2
 from models.casualty.population import PopulationGrid
 from models.materials import Material
 from services.analyses.campaign import statistics as S
 from services.analyses.campaign.records import json_key
 from services.analyses.campaign.sampling import sample_values
-from models.casualty.assessment import casualty_areas, casualty_expectation
-from models.demise.coefficients import HUMAN_AREA, KE_HARMLESS, coefficient_array
 from services.analyses.campaign.schema import (CampaignConfig, Input, apply_values,
                                                check_campaign_config, correlation_groups)
-from services.analyses.casualty.risk import band_population, impact_latitudes
+from services.analyses.casualty.risk import band_population, harm_rule, impact_latitudes
 from services.analyses.reentry.run import simulate_reentry
 from services.analyses.reentry.schema import ReentryConfig
 from services.platform.errors import InputError, format_error
@@ -68,8 +67,7 @@ def _casualty_expectation(campaign: Campaign, config: ReentryConfig, objects: li
     """E_c and the casualty areas of a sample, as its re-entry result's ``casualty_risk``
     block computes them (:func:`services.analyses.casualty.risk.casualty_risk`), with the latitude
     bands and the population looked up once per distinct orbit and year."""
-    coef = coefficient_array(config.options.overrides())
-    rows = casualty_areas(objects, float(coef[KE_HARMLESS]), float(coef[HUMAN_AREA]))
+    rows = casualty_areas(objects, *harm_rule(config))
     total = sum(r["casualty_area_m2"] for r in rows)
     where = (config.orbit, config.latitude_distribution,
              None if config.orbit or config.latitude_distribution else
@@ -80,8 +78,8 @@ def _casualty_expectation(campaign: Campaign, config: ReentryConfig, objects: li
     if config.reentry_year not in campaign.densities:
         campaign.densities[config.reentry_year] = band_population(campaign.grid,
                                                                   config.reentry_year)[0]
-    ec = casualty_expectation(total, campaign.latitudes[key],
-                              campaign.densities[config.reentry_year])
+    ec = casualty_expectation(total, effective_density_per_km2(
+        campaign.latitudes[key], campaign.densities[config.reentry_year]))
     return float(ec), rows
 
 

@@ -6,16 +6,17 @@ orbit (or the request's), the population per latitude band projected to the re-e
 expected number of casualties ``E_c``, the effective population density ``E_c / DCA``, each
 fragment's share of the risk and the verdict of every rule of ``models/data/casualty_rules.json``.
 
-The orbit defaults to the ground track of the initial state (``cos i = cos(lat) sin(heading)``,
-planet-relative heading), the year to the population data set's. :func:`population_grid` is the
-deployment's population: the shipped default, or ``DEMISURV_POPULATION_GRID_FILE`` (an ESRI
-ASCII grid of counts or densities, e.g. GPWv4 or WorldPop).
+The equations are those of :mod:`models.casualty` (casualty area, effective density, E_c,
+the latitude distribution); this module chooses their inputs. The orbit defaults to the ground
+track of the initial state (:func:`models.casualty.latitude.ground_track_inclination_deg`), the
+year to the population data set's. :func:`population_grid` is the deployment's population: the
+shipped default, or ``DEMISURV_POPULATION_GRID_FILE`` (an ESRI ASCII grid of counts or
+densities, e.g. GPWv4 or WorldPop).
 """
 
 from __future__ import annotations
 
 import hashlib
-import math
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -48,12 +49,6 @@ def population_grid(path: str | None = None, year: float | None = None,
                                       licence="as supplied by the deployment")
 
 
-def ground_track_inclination_deg(latitude_deg: float, heading_deg: float) -> float:
-    """Inclination of the orbit through (latitude, heading from north): cos i = cos(lat) sin(chi)."""
-    c = math.cos(math.radians(latitude_deg)) * math.sin(math.radians(heading_deg))
-    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
-
-
 def _latitudes(config) -> tuple[np.ndarray, dict]:
     if config.latitude_distribution is not None:
         d = config.latitude_distribution
@@ -66,8 +61,8 @@ def _latitudes(config) -> tuple[np.ndarray, dict]:
     if config.orbit is not None:
         inc, where = config.orbit.inclination_deg, "orbit.inclination_deg"
     else:
-        inc = ground_track_inclination_deg(config.initial_state.latitude_deg,
-                                           config.initial_state.heading_deg)
+        inc = latitude.ground_track_inclination_deg(config.initial_state.latitude_deg,
+                                                    config.initial_state.heading_deg)
         where = "the initial state's ground track"
     p = latitude.band_probabilities(inc, BAND_EDGES_DEG)
     return p, {"source": "orbit", "inclination_deg": inc,
@@ -108,15 +103,22 @@ def check_casualty_inputs(config, grid: population.PopulationGrid) -> None:
     _population(grid, config.reentry_year)
 
 
+def harm_rule(config) -> tuple[float, float]:
+    """The harm threshold (J) and the human cross-section A_h (m^2) of a re-entry configuration:
+    its coefficient overrides over ``models/data/demise_coefficients.json``."""
+    coef = C.coefficient_array(config.options.overrides())
+    return float(coef[C.KE_HARMLESS]), float(coef[C.HUMAN_AREA])
+
+
 def casualty_risk(config, result: dict, grid: population.PopulationGrid) -> dict:
     """The ``casualty_risk`` block of a re-entry result (module docstring)."""
-    coef = C.coefficient_array(config.options.overrides())
-    threshold, human = float(coef[C.KE_HARMLESS]), float(coef[C.HUMAN_AREA])
+    threshold, human = harm_rule(config)
     fragments = casualty_areas(result["objects"], threshold, human)
     total = sum(f["casualty_area_m2"] for f in fragments)
     p, lat_meta = _latitudes(config)
     density, pop_meta = _population(grid, config.reentry_year)
-    ec = casualty_expectation(total, p, density)
+    effective = effective_density_per_km2(p, density)
+    ec = casualty_expectation(total, effective)
     for f in fragments:
         f["share_of_risk"] = f["casualty_area_m2"] / total if total > 0 else 0.0
     drivers = sorted((f for f in fragments if f["casualty_area_m2"] > 0),
@@ -125,7 +127,7 @@ def casualty_risk(config, result: dict, grid: population.PopulationGrid) -> dict
         "casualty_expectation": ec,
         "casualty_probability": casualty_probability(ec),
         "total_casualty_area_m2": total,
-        "effective_population_density_per_km2": effective_density_per_km2(p, density),
+        "effective_population_density_per_km2": effective,
         "energy_threshold_j": threshold,
         "human_cross_section_m2": human,
         "constellation": config.constellation,

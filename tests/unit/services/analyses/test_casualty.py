@@ -17,11 +17,10 @@ import pytest
 from pydantic import ValidationError
 
 from models.casualty import latitude, population
-from models.casualty.assessment import casualty_areas, fragment_casualty_area
+from models.casualty.assessment import casualty_area, casualty_areas
 from models.casualty.rules import casualty_probability, rules, verdicts
 from models.materials import material_table
-from services.analyses.casualty.risk import (BAND_EDGES_DEG, check_casualty_inputs,
-                                        ground_track_inclination_deg)
+from services.analyses.casualty.risk import BAND_EDGES_DEG, check_casualty_inputs
 from services.analyses.casualty.report import report_html
 from services.analyses.reentry.schema import CasualtyConfig
 from services.analyses.runner import assess_casualty
@@ -41,8 +40,8 @@ def assessment():
 
 def test_casualty_area_of_a_fragment_is_the_standard_formula_by_hand():
     # a 1 m^2 cross-section: (0.6 + 1)^2 = 2.56 m^2 (NASA-STD-8719.14, A_h = 0.36 m^2)
-    assert fragment_casualty_area(1.0, 0.36) == pytest.approx(2.56, rel=1e-12)
-    assert fragment_casualty_area(0.0, 0.36) == pytest.approx(0.36, rel=1e-12)
+    assert casualty_area(1.0, 0.36) == pytest.approx(2.56, rel=1e-12)
+    assert casualty_area(0.0, 0.36) == pytest.approx(0.36, rel=1e-12)
     rows = casualty_areas([
         {"id": 1, "name": "a", "quantity": 3, "final_mass_kg": 2.0, "impact_energy_j": 100.0,
          "final_cross_section_m2": 0.25, "demised": False, "end": "ground"},
@@ -94,13 +93,6 @@ def test_verdicts_apply_each_rule_and_the_constellation_rule_only_to_constellati
     assert french["quantity"] == "casualty_probability"
     assert french["value"] == pytest.approx(1 - math.exp(-5e-5), rel=1e-12)
     assert casualty_probability(0.5) == pytest.approx(1 - math.exp(-0.5))
-
-
-def test_the_ground_track_gives_the_orbits_inclination():
-    assert ground_track_inclination_deg(0.0, 90.0) == pytest.approx(0.0, abs=1e-9)  # due east
-    assert ground_track_inclination_deg(0.0, 0.0) == pytest.approx(90.0)            # due north
-    assert ground_track_inclination_deg(0.0, -8.0) == pytest.approx(98.0)           # the reference
-    assert ground_track_inclination_deg(30.0, 90.0) == pytest.approx(30.0)          # at its apex
 
 
 @pytest.mark.parametrize("patch, loc", [
