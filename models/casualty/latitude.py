@@ -1,9 +1,9 @@
-"""Impact latitude distribution of an uncontrolled re-entry from a circular orbit, and the
-inclination of the orbit through a re-entry state (:func:`ground_track_inclination_deg`).
+"""Impact latitude distribution of an uncontrolled re-entry from a circular orbit.
 
 An object on a circular orbit of inclination i whose decay is equally likely at every argument
 of latitude u (the time along the orbit is uniform in u) is at the latitude phi with
-sin(phi) = sin(i) sin(u). Its probability density in latitude (per radian) is
+sin(phi) = sin(i) sin(u) (:func:`models.ground_track.ground_track_latitude_rad`). Its probability
+density in latitude (per radian) is
 
     p(phi) = cos(phi) / (pi sqrt(sin^2 i - sin^2 phi)),     |phi| < i  (i <= 90 deg),
 
@@ -41,8 +41,6 @@ weighting of the population).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 
@@ -53,44 +51,6 @@ def effective_inclination_deg(inclination_deg: float) -> float:
     if not np.isfinite(i) or not 0.0 <= i <= 180.0:
         raise ValueError(f"inclination_deg must lie in [0, 180] deg (got {inclination_deg})")
     return 180.0 - i if i > 90.0 else i
-
-
-def ground_track_inclination_deg(latitude_deg: float, heading_deg: float) -> float:
-    """Inclination of the orbit whose ground track passes a point with a given heading.
-
-        cos i = cos(phi) sin(chi)
-
-    Parameters
-    ----------
-    latitude_deg : float
-        phi, geocentric latitude of the point, deg.
-    heading_deg : float
-        chi, planet-relative heading of the velocity, deg clockwise from north (90 = due east).
-
-    Returns
-    -------
-    float
-        i, deg in [0, 180]: prograde below 90 (eastward), retrograde above. The cosine is
-        clipped to [-1, 1] against round-off.
-
-    Notes
-    -----
-    Napier's rules for the right spherical triangle of the ascending node, the point and the
-    foot of its meridian on the equator (the right angle): the track's angle with the equator,
-    i, satisfies cos i = cos(phi) sin(chi), chi the track's azimuth from north at the point. The
-    planet-relative heading is used as the configuration gives it (the inertial heading differs
-    by the Earth's rotation, up to about 3.5 deg at 7.5 km/s over the equator): a default for a
-    casualty assessment that gives neither an orbit nor a latitude distribution
-    (a re-entry configuration's ``orbit``).
-
-    References
-    ----------
-    Spherical trigonometry of the ground track, e.g. D. A. Vallado, "Fundamentals of
-    Astrodynamics and Applications" (azimuth and inclination of a great circle); MODELS.md 3.2
-    (the initial state's latitude and heading chi).
-    """
-    c = math.cos(math.radians(latitude_deg)) * math.sin(math.radians(heading_deg))
-    return math.degrees(math.acos(max(-1.0, min(1.0, c))))
 
 
 def _validated_edges(edges_deg) -> np.ndarray:

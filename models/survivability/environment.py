@@ -39,6 +39,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from models.constants import MU_EARTH, R_EARTH
+from models.ground_track import ground_track_heading_sine, ground_track_latitude_rad
 
 DEBRIS, METEOROID = 0, 1
 
@@ -100,8 +101,10 @@ def debris_direction_weights(altitude_km: float, inclination_deg: float,
 
     Returns (azimuth_rad, speed_m_s, weight) samples with weights summing to 1. For the target at
     argument of latitude u (uniform), latitude ``sin beta = sin i_t sin u``, heading
-    ``sin A = cos i / cos beta`` (ascending/descending branch), debris of inclination i_d with
-    spatial density ``1/sqrt(sin^2 i_d - sin^2 beta)`` on both branches, relative speed
+    ``sin A = cos i / cos beta`` (ascending/descending branch; both from
+    :mod:`models.ground_track`), debris of inclination i_d with spatial density
+    ``1/sqrt(sin^2 i_d - sin^2 beta)`` on both branches (the time per latitude of
+    :mod:`models.casualty.latitude` over the area of the latitude circle), relative speed
     ``2 v sin(Delta/2)`` (MODELS.md 4.2). Weight = density x relative speed.
     """
     v = math.sqrt(MU_EARTH / (R_EARTH + altitude_km * 1e3))
@@ -115,14 +118,13 @@ def debris_direction_weights(altitude_km: float, inclination_deg: float,
     inc_d = np.radians((inc[:, None] + offsets[None, :] * width).ravel())
     w_d = np.repeat(w / n_sub, n_sub)
     u = (np.arange(n_latitude) + 0.5) / n_latitude * 2 * np.pi
-    beta = np.arcsin(np.sin(inc_t) * np.sin(u))
-    cosb = np.cos(beta)
-    sin_at = np.clip(math.cos(inc_t) / cosb, -1, 1)
+    beta = ground_track_latitude_rad(inc_t, u)
+    sin_at = ground_track_heading_sine(beta, inc_t)
     a_t = np.where(np.cos(u) >= 0, np.arcsin(sin_at), np.pi - np.arcsin(sin_at))
     s2 = np.sin(inc_d)[None, :] ** 2 - np.sin(beta)[:, None] ** 2
     ok = s2 > 1e-12
     density = np.where(ok, 1.0 / np.sqrt(np.where(ok, s2, 1.0)), 0.0) * w_d[None, :]
-    sin_ad = np.clip(np.cos(inc_d)[None, :] / cosb[:, None], -1, 1)
+    sin_ad = ground_track_heading_sine(beta[:, None], inc_d[None, :])
     az_all, speed_all, wt_all = [], [], []
     for branch in (0, 1):
         a_d = np.arcsin(sin_ad) if branch == 0 else np.pi - np.arcsin(sin_ad)

@@ -8,7 +8,7 @@ fragment's share of the risk and the verdict of every rule of ``models/data/casu
 
 The equations are those of :mod:`models.casualty` (casualty area, effective density, E_c,
 the latitude distribution); this module chooses their inputs. The orbit defaults to the ground
-track of the initial state (:func:`models.casualty.latitude.ground_track_inclination_deg`), the
+track of the initial state (:func:`models.ground_track.ground_track_inclination_deg`), the
 year to the population data set's. :func:`population_grid` is the deployment's population: the
 shipped default, or ``DEMISURV_POPULATION_GRID_FILE`` (an ESRI ASCII grid of counts or
 densities, e.g. GPWv4 or WorldPop).
@@ -27,6 +27,7 @@ from models.casualty import latitude, population
 from models.casualty.assessment import casualty_areas, casualty_expectation, effective_density_per_km2
 from models.casualty.rules import casualty_probability, verdicts
 from models.demise import coefficients as C
+from models.ground_track import ground_track_inclination_deg
 from services.platform.errors import InputError
 
 #: 1-degree latitude bands: the resolution of the shipped population grid
@@ -61,8 +62,8 @@ def _latitudes(config) -> tuple[np.ndarray, dict]:
     if config.orbit is not None:
         inc, where = config.orbit.inclination_deg, "orbit.inclination_deg"
     else:
-        inc = latitude.ground_track_inclination_deg(config.initial_state.latitude_deg,
-                                                    config.initial_state.heading_deg)
+        inc = ground_track_inclination_deg(config.initial_state.latitude_deg,
+                                           config.initial_state.heading_deg)
         where = "the initial state's ground track"
     p = latitude.band_probabilities(inc, BAND_EDGES_DEG)
     return p, {"source": "orbit", "inclination_deg": inc,

@@ -1,7 +1,7 @@
 """The equations of the ground casualty risk, each against an analytic limit or a closed form
 (models/casualty/assessment.py, models/casualty/latitude.py): the casualty area of a fragment
-(NASA-STD-8719.14), the effective population density and E_c, the inclination of a ground track
-and the impact latitude density it gives."""
+(NASA-STD-8719.14), the effective population density and E_c, and the impact latitude density
+of a circular orbit."""
 
 import math
 
@@ -10,7 +10,7 @@ import pytest
 from scipy import integrate
 
 from models.casualty.assessment import casualty_area, casualty_expectation, effective_density_per_km2
-from models.casualty.latitude import band_probabilities, ground_track_inclination_deg, impact_latitude_density
+from models.casualty.latitude import band_probabilities, impact_latitude_density
 
 #: A_h, the cross-section of a standing person (NASA-STD-8719.14 section 4.7)
 A_H = 0.36
@@ -92,41 +92,6 @@ def test_casualty_expectation_is_linear_in_the_casualty_area():
 def test_casualty_expectation_at_the_licensing_limit():
     # NASA-STD-8719.14 limit E_c = 1e-4: at 20 people per km^2 a DCA of 5 m^2 reaches it
     assert casualty_expectation(5.0, 20.0) == pytest.approx(1e-4, rel=1e-14)
-
-
-# --- ground-track inclination cos i = cos(phi) sin(chi) -------------------------------------
-
-@pytest.mark.parametrize("latitude_deg, heading_deg, inclination_deg", [
-    (0.0, 90.0, 0.0),      # due east on the equator: equatorial, prograde
-    (0.0, -90.0, 180.0),   # due west on the equator: equatorial, retrograde
-    (0.0, 0.0, 90.0),      # due north: polar
-    (0.0, 180.0, 90.0),    # due south: polar
-    (0.0, -8.0, 98.0),     # the reference re-entry state: sun-synchronous-like
-    (30.0, 90.0, 30.0),    # heading east at the turning latitude: i = phi
-    (-30.0, 90.0, 30.0),   # the same in the south
-    (60.0, -90.0, 120.0),  # heading west at the turning latitude of a retrograde orbit
-])
-def test_ground_track_inclination_of_known_tracks(latitude_deg, heading_deg, inclination_deg):
-    assert ground_track_inclination_deg(latitude_deg, heading_deg) == pytest.approx(inclination_deg, abs=1e-9)
-
-
-def test_ground_track_never_reaches_beyond_its_inclination():
-    # a great circle of inclination i stays within |phi| <= i (prograde) or 180 - i (retrograde)
-    rng = np.random.default_rng(20)
-    for phi, chi in zip(rng.uniform(-89.0, 89.0, 200), rng.uniform(-180.0, 180.0, 200)):
-        i = ground_track_inclination_deg(phi, chi)
-        assert abs(phi) <= min(i, 180.0 - i) + 1e-9
-
-
-def test_ground_track_inclination_inverts_the_heading_of_the_track():
-    # along an orbit of inclination i, latitude sin(phi) = sin(i) sin(u) and azimuth from north
-    # tan(chi) = cos(i) / (sin(i) cos(u)) ... equivalently sin(chi) = cos(i) / cos(phi)
-    for i_deg in (28.5, 51.6, 97.8):
-        i = math.radians(i_deg)
-        for u in np.radians([5.0, 40.0, 80.0, 130.0]):
-            phi = math.asin(math.sin(i) * math.sin(u))
-            chi = math.atan2(math.cos(i), math.sin(i) * math.cos(u))
-            assert ground_track_inclination_deg(math.degrees(phi), math.degrees(chi)) == pytest.approx(i_deg, abs=1e-9)
 
 
 # --- the impact latitude density cos(phi) / (pi sqrt(sin^2 i - sin^2 phi)) -----------------
