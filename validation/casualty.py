@@ -16,6 +16,7 @@ import numpy as np
 from scipy import integrate
 
 from models.casualty import latitude, population
+from models.casualty.assessment import casualty_expectation
 from services.analyses.casualty.risk import BAND_EDGES_DEG, effective_density
 from validation.common import read_json
 from validation.report import row, section, table
@@ -77,7 +78,8 @@ def _assessment_rows() -> tuple[list[dict], list[list]]:
             tab.append([a["name"], a["inclination_deg"], a["year"], a["casualty_expectation"], "-",
                         "-", "-", "no published DCA"])
             continue
-        published = a["casualty_expectation"] / (a["dca_m2"] * 1e-6)
+        # E_c is linear in the density: the density of the published E_c and DCA
+        published = a["casualty_expectation"] / casualty_expectation(a["dca_m2"], 1.0)
         model = effective_density(grid, a["inclination_deg"], a["year"])
         rows.append(row(f"{a['name']} ({a['year']}, i = {a['inclination_deg']:g} deg): effective "
                         "population density E_c / DCA", model, published, unit="per km^2",
