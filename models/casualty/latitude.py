@@ -2,7 +2,8 @@
 
 An object on a circular orbit of inclination i whose decay is equally likely at every argument
 of latitude u (the time along the orbit is uniform in u) is at the latitude phi with
-sin(phi) = sin(i) sin(u). Its probability density in latitude (per radian) is
+sin(phi) = sin(i) sin(u) (:func:`models.ground_track.ground_track_latitude_rad`). Its probability
+density in latitude (per radian) is
 
     p(phi) = cos(phi) / (pi sqrt(sin^2 i - sin^2 phi)),     |phi| < i  (i <= 90 deg),
 
