@@ -25,6 +25,7 @@ COPY models ./models
 COPY services ./services
 COPY workers ./workers
 COPY api ./api
+COPY cli ./cli
 RUN /usr/local/bin/python -m pip --python /opt/demisurv/venv/bin/python install --no-deps . && rm -rf build
 # Warm-up: run every compiled path once, so numba writes its cache (keyed by the installed
 # source files' paths and modification times, which the runtime stage keeps) and the

@@ -1,5 +1,6 @@
-"""The tree tells the architecture (SERVICE.md 1): ``api -> services -> models`` and
-``workers -> services -> models``; the gateway never loads the numerical kernels."""
+"""The tree tells the architecture (SERVICE.md 1): ``api -> services -> models``,
+``workers -> services -> models`` and ``cli -> services -> models``; the gateway never loads the
+numerical kernels."""
 
 from __future__ import annotations
 
@@ -10,10 +11,12 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
-PACKAGES = ("models", "services", "api", "workers")
-#: what each top-level package must never import
-FORBIDDEN = {"models": {"services", "api", "workers"}, "services": {"api", "workers"},
-             "api": {"workers"}}
+PACKAGES = ("models", "services", "api", "workers", "cli")
+#: what each top-level package must never import: api, workers and cli are the top layers,
+#: side by side (the CLI starts the gateway and the workers by their module names, as commands)
+FORBIDDEN = {"models": {"services", "api", "workers", "cli"},
+             "services": {"api", "workers", "cli"},
+             "api": {"workers", "cli"}, "workers": {"api", "cli"}, "cli": {"api", "workers"}}
 #: models.demise modules that are plain descriptions (no numba): the gateway validates with them
 PURE_DEMISE = {"models.demise", "models.demise.objects", "models.demise.coefficients"}
 
@@ -54,9 +57,11 @@ def test_no_module_imports_another_modules_private_names():
 
 
 def test_settings_are_read_only_by_the_composition_roots():
-    roots = {ROOT / "services" / "cli.py", ROOT / "services" / "platform" / "settings.py",
-             ROOT / "api" / "main.py", ROOT / "workers" / "celery_app.py"}
-    readers = [str(path.relative_to(ROOT)) for _, path, tree in _modules() if path not in roots
+    # the command line is a composition root throughout: each command reads its settings
+    roots = {ROOT / "services" / "platform" / "settings.py", ROOT / "api" / "main.py",
+             ROOT / "workers" / "celery_app.py"}
+    readers = [str(path.relative_to(ROOT)) for package, path, tree in _modules()
+               if path not in roots and package != "cli"
                and any(isinstance(node, ast.Name) and node.id == "get_settings"
                        or isinstance(node, ast.alias) and node.name == "get_settings"
                        for node in ast.walk(tree))]
@@ -101,3 +106,10 @@ def test_every_package_data_pattern_ships_files():
         assert (folder / "__init__.py").exists(), f"{package} is not a package"
         for pattern in patterns:
             assert list(folder.glob(pattern)), f"{package}: {pattern} matches no file"
+
+
+def test_no_command_line_module_is_over_500_lines():
+    long = [f"{path.relative_to(ROOT)}: {n} lines" for path in sorted((ROOT / "cli").rglob("*.py"))
+            if (n := len(path.read_text().splitlines())) > 500]
+    assert not long, long
+

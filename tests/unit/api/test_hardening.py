@@ -9,7 +9,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from api.main import create_app
-from services import cli
+from cli.main import main as cli_main
 
 
 class _Links(HTMLParser):
@@ -69,13 +69,13 @@ def test_demisurv_api_binds_the_loopback_address_by_default(monkeypatch):
 
     get_settings.cache_clear()
     try:
-        assert cli.main(["api"]) == 0
+        assert cli_main(["api"]) == 0
         assert (calls[0]["host"], calls[0]["port"]) == ("127.0.0.1", 8000)
         monkeypatch.setenv("DEMISURV_API_HOST", "0.0.0.0")
         monkeypatch.setenv("DEMISURV_AUTH", "true")  # an open service binds loopback only
         get_settings.cache_clear()
-        assert cli.main(["api"]) == 0 and calls[1]["host"] == "0.0.0.0"
-        assert cli.main(["api", "--host", "::1", "--port", "9"]) == 0
+        assert cli_main(["api"]) == 0 and calls[1]["host"] == "0.0.0.0"
+        assert cli_main(["api", "--host", "::1", "--port", "9"]) == 0
         assert (calls[2]["host"], calls[2]["port"]) == ("::1", 9)
     finally:
         get_settings.cache_clear()

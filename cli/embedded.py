@@ -1,4 +1,4 @@
-"""Embedded mode (``make run``): migrate SQLite, start the gateway and one worker, stop both.
+"""Embedded mode (``demisurv run``, ``make run``): migrate SQLite, start the gateway and one worker, stop both.
 
 The broker is kombu's filesystem transport (a folder under the data directory), so nothing
 needs installing. Ctrl-C (SIGINT) or SIGTERM stops both children and waits for them.

@@ -1,0 +1,110 @@
+"""The ``demisurv`` commands, their arguments and help: each command's function lives in the
+module of its concern."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from typing import Callable
+
+from cli import analyses, campaign, design, launchers, operator, optimise, study
+
+DESCRIPTION = "The ``demisurv`` command line."
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="demisurv", description=DESCRIPTION)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    def add(name: str, func: Callable, help_: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_, description=help_)
+        p.set_defaults(func=func)
+        return p
+
+    add("budget", analyses.cmd_budget, "mission delta-V budget, propellant and tank volume (JSON in, "
+        "JSON out)").add_argument("file", nargs="?", help="JSON file (default: stdin)")
+    p = add("reentry", analyses.cmd_reentry, "demise model: a spacecraft configuration (JSON or CSV) in, "
+            "the released objects' fate out")
+    p.add_argument("file", nargs="?", help="JSON or CSV file (default: stdin)")
+    p.add_argument("--settings", help="CSV input only: JSON with initial_state, options, ...")
+    p.add_argument("--plot", help="also write the trajectory plot (PNG) here")
+    p = add("casualty", analyses.cmd_casualty, "ground casualty risk of an uncontrolled re-entry: a "
+            "re-entry configuration plus orbit.inclination_deg and reentry_year in, E_c, the "
+            "fragments' casualty areas and the verdicts out")
+    p.add_argument("file", nargs="?", help="JSON file (default: stdin)")
+    p.add_argument("--report", help="also write the compliance report (self-contained HTML) here")
+    p.add_argument("--report-json", help="also write report.json here")
+    p = add("survivability", analyses.cmd_survivability, "survivability model: structure, components, "
+            "orbit, mission and environment in; penetration probabilities out")
+    p.add_argument("file", nargs="?", help="JSON file (default: stdin)")
+    p.add_argument("--plot", help="also write the flux-element and face-risk plot (PNG) here")
+    add("ble", analyses.cmd_ble, "critical diameter of a ballistic limit equation (JSON in, JSON out)"
+        ).add_argument("file", nargs="?", help="JSON file (default: stdin)")
+    p = add("evaluate", design.cmd_evaluate, "one tank design in a scenario (JSON out)")
+    p.add_argument("--scenario", required=True, help="scenario JSON file")
+    p.add_argument("--design", required=True,
+                   help='e.g. \'{"material": "A316", "tanks": 2, "thickness_mm": 1.5, '
+                        '"shape": "cylinder"}\'')
+    p.add_argument("--campaign", action="store_true",
+                   help="print the design's re-entry configuration with the scenario's "
+                        "uncertainty block instead: the campaign (demisurv campaign, POST "
+                        "/v1/reentry-campaigns) whose statistics are the design's robust ones")
+    p = add("optimise", optimise.cmd_optimise, "optimise a scenario's tank design: on a running service "
+            "(--api) or locally (--local); writes front.json, front.csv, front.png")
+    p.add_argument("file", help="scenario JSON file")
+    p.add_argument("--api", default="http://127.0.0.1:8000", help="the service's base URL")
+    p.add_argument("--local", action="store_true", help="run here with a process pool")
+    p.add_argument("--processes", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--out", default="front", help="output folder")
+    p = add("campaign", campaign.cmd_campaign, "Monte-Carlo re-entry campaign: a re-entry "
+            "configuration plus \"uncertainties\" in; per fragment the survival probability "
+            "with its 95 %% interval, the E_c distribution and sensitivities out (JSON)")
+    p.add_argument("file", nargs="?", help="JSON file (default: stdin)")
+    p.add_argument("--samples", type=int, help="N (replaces the file's \"samples\")")
+    p.add_argument("--seed", type=int, help="replaces the file's \"seed\"")
+    p.add_argument("--method", choices=("monte_carlo", "latin_hypercube", "sobol"))
+    p.add_argument("--local", action="store_true", help="run here, in this process")
+    p.add_argument("--api", default="http://127.0.0.1:8000", help="the service's base URL")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add("migrate", operator.cmd_migrate, "migrate the database to the latest schema")
+    p = add("keys", operator.cmd_keys, "operator: API keys (create prints the new key alone on stdout)")
+    key_actions = p.add_subparsers(dest="action", required=True)
+    q = key_actions.add_parser("create", help="a new key; prints it (shown once)")
+    q.add_argument("name", help="1 to 64 of A-Z a-z 0-9 . _ -")
+    q.add_argument("--admin", action="store_true", help="sees and cancels every key's jobs")
+    q.add_argument("--from-env", metavar="VAR", help="store the key held in this environment "
+                   "variable instead of making one (prints nothing; exits 0 if it is active "
+                   "under NAME already): the compose stack's DEMISURV_ADMIN_KEY")
+    key_actions.add_parser("revoke", help="revoke the active key of that name").add_argument(
+        "name")
+    key_actions.add_parser("list", help="name, prefix, role, created, state")
+    p = add("purge", operator.cmd_purge, "delete the jobs (and studies) finished more than N days ago, "
+            "with their artifacts and records")
+    p.add_argument("--days", type=float, help="default DEMISURV_RETENTION_DAYS")
+    p.add_argument("--dry-run", action="store_true", help="count them, delete nothing")
+    p = add("run", launchers.cmd_run, "embedded mode: SQLite, filesystem broker, gateway and one worker")
+    p.add_argument("--host", default=None, help="default DEMISURV_API_HOST (127.0.0.1)")
+    p.add_argument("--port", type=int, default=None)
+    p = add("api", launchers.cmd_api, "run the gateway (uvicorn)")
+    p.add_argument("--host", default=None, help="default DEMISURV_API_HOST (127.0.0.1)")
+    p.add_argument("--port", type=int, default=None, help="default DEMISURV_API_PORT (8000)")
+    p.add_argument("--workers", type=int, default=1)
+    p.add_argument("--log-level", default="info")
+    p = add("worker", launchers.cmd_worker, "run a Celery worker on some queues")
+    p.add_argument("--queues", help="comma-separated: demise,survivability,orchestrator")
+    p.add_argument("--concurrency", type=int, default=1,
+                   help="task processes: 1 runs the solo pool, more the prefork pool")
+    p.add_argument("--name", default="worker")
+    p.add_argument("--beat", action="store_true",
+                   help="also run the periodic reconciler (one orchestrator worker per stack)")
+    p.add_argument("--log-level", default="INFO")
+    p = add("study", study.cmd_study, "a parametric study, one optimisation per cell: on a running "
+            "service (--api) or locally (--local); writes summary.json, summary.csv, the study "
+            "plots and fronts.zip")
+    p.add_argument("file", help="study JSON file: {\"base\": scenario, \"axes\": {path: values}}")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--api", default="http://127.0.0.1:8000", help="the service's base URL")
+    where.add_argument("--local", action="store_true", help="run here with a process pool")
+    p.add_argument("--processes", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--out", default="study", help="output folder")
+    return parser
