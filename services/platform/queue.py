@@ -6,11 +6,13 @@ a misspelt queue fails loudly instead of creating a queue nobody consumes.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 
 from celery import Celery
 from kombu import Connection, Exchange, Queue
 
+from services.platform.filesystem_broker import TRANSPORT as FILESYSTEM_TRANSPORT
 from services.platform.settings import QUEUES, Settings
 
 # The one table of task names: the workers register their tasks under these names, the gateway
@@ -84,10 +86,17 @@ def transport_options(settings: Settings) -> dict:
     return {"visibility_timeout": settings.visibility_timeout_s}
 
 
+def broker_transport(settings: Settings) -> str | None:
+    """The kombu transport of the broker URL: the scheme's own, but for ``filesystem://`` the
+    one that writes each message atomically (services.platform.filesystem_broker)."""
+    return FILESYSTEM_TRANSPORT if settings.broker_url.startswith("filesystem") else None
+
+
 def celery_config(settings: Settings) -> dict:
     exchange = Exchange("demisurv", type="direct")
     return {
         "broker_url": settings.broker_url,
+        "broker_transport": broker_transport(settings),
         "broker_transport_options": transport_options(settings),
         "broker_connection_retry_on_startup": True,
         "broker_connection_timeout": settings.broker_connect_timeout_s,
@@ -165,7 +174,9 @@ def send(app: Celery, task_name: str, *args) -> None:
 
 class BrokerContents:
     """What the broker holds now (queued, or delivered and not acknowledged), read once when
-    first asked (Redis; other brokers: cannot tell). The reconciler asks whether a job has any
+    first asked (Redis; other brokers: cannot tell, and the filesystem broker cannot either: a
+    message delivered to a worker and not yet acknowledged lives in that worker's memory, not
+    in the folder). The reconciler asks whether a job has any
     message there before it sends a task whose message may be lost: a job id in a message's
     headers (``argsrepr``) is plain text in the queue's list and in the ``unacked`` hash."""
 
@@ -200,11 +211,17 @@ class BrokerContents:
 
 
 def ping_broker(settings: Settings) -> None:
-    """Raise if the broker cannot be reached within the connect timeout."""
-    with Connection(settings.broker_url, transport_options=transport_options(settings),
+    """Raise if the broker cannot be reached within the connect timeout (the filesystem broker:
+    if its message folder cannot be written)."""
+    options = transport_options(settings)
+    with Connection(settings.broker_url, transport=broker_transport(settings),
+                    transport_options=options,
                     connect_timeout=settings.broker_connect_timeout_s) as connection:
         connection.ensure_connection(max_retries=1, timeout=settings.broker_connect_timeout_s)
-        if not settings.broker_url.startswith("filesystem"):
+        if settings.broker_url.startswith("filesystem"):
+            if not os.access(options["data_folder_in"], os.W_OK | os.X_OK):
+                raise PermissionError(f"cannot write the broker folder {options['data_folder_in']}")
+        else:
             connection.default_channel.client.ping()
 
 
