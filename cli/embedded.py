@@ -1,7 +1,10 @@
-"""Embedded mode (``demisurv run``, ``make run``): migrate SQLite, start the gateway and one worker, stop both.
+"""Embedded mode (``demisurv run``, ``make run``): migrate SQLite, start the gateway and one
+worker, keep both running, stop both.
 
-The broker is kombu's filesystem transport (a folder under the data directory), so nothing
-needs installing. Ctrl-C (SIGINT) or SIGTERM stops both children and waits for them.
+The broker is a folder under the data directory (services.platform.filesystem_broker), so
+nothing needs installing. A child that exits is restarted (cli.supervisor): a worker killed
+mid-task loses its task's message, and the reconciler sends it again once the task is stale.
+Ctrl-C (SIGINT) or SIGTERM stops both children and waits for them.
 """
 
 from __future__ import annotations
@@ -13,11 +16,14 @@ import sys
 import time
 import urllib.request
 
+from cli.supervisor import Child, GaveUp, Supervisor
 from services.platform.migrate import upgrade
 from services.platform.queue import worker_argv
 from services.platform.settings import QUEUES, Settings
 
 STOP_TIMEOUT_S = 15.0
+#: a child restarted this many times within the window is given up (and the mode stops)
+MAX_RESTARTS, RESTART_WINDOW_S = 5, 300.0
 
 
 def _wait_healthy(url: str, processes: list[subprocess.Popen], timeout_s: float = 60.0) -> bool:
@@ -34,35 +40,28 @@ def _wait_healthy(url: str, processes: list[subprocess.Popen], timeout_s: float 
     return False
 
 
-def _stop(processes: list[subprocess.Popen]) -> None:
-    for p in processes:
-        if p.poll() is None:
-            p.send_signal(signal.SIGTERM)
-    deadline = time.monotonic() + STOP_TIMEOUT_S
-    for p in processes:
-        try:
-            p.wait(max(0.1, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.wait()
+def _children(settings: Settings, host: str, port: int) -> list[Child]:
+    # the interactive documentation is on where only this machine reaches the gateway
+    env = {"DEMISURV_DOCS": "true"} | os.environ.copy()
+    python = sys.executable
+    worker = [python, "-m", "celery", *worker_argv(",".join(QUEUES), settings.worker_concurrency,
+                                                   "WARNING", "embedded@%h", beat=True)]
+    api = [python, "-m", "uvicorn", "--factory", "api.main:create_app", "--host", host,
+           "--port", str(port), "--log-level", "warning"]
+
+    def starter(argv: list[str]):
+        # each child in its own session: the shutdown order is ours, not the terminal's
+        return lambda: subprocess.Popen(argv, env=env, start_new_session=True)
+
+    return [Child("worker", starter(worker)), Child("gateway", starter(api))]
 
 
 def run_embedded(settings: Settings, host: str | None = None, port: int | None = None) -> int:
     host = host or settings.api_host
     port = port or settings.api_port
     upgrade(settings.sqlalchemy_url)
-    # the interactive documentation is on where only this machine reaches the gateway
-    env = {"DEMISURV_DOCS": "true"} | os.environ.copy()
-    python = sys.executable
-    # Each child in its own session: the shutdown order is ours, not the terminal's.
-    worker = subprocess.Popen(
-        [python, "-m", "celery", *worker_argv(",".join(QUEUES), settings.worker_concurrency,
-                                              "WARNING", "embedded@%h", beat=True)],
-        env=env, start_new_session=True)
-    api = subprocess.Popen(
-        [python, "-m", "uvicorn", "--factory", "api.main:create_app", "--host", host,
-         "--port", str(port), "--log-level", "warning"], env=env, start_new_session=True)
-    processes = [api, worker]
+    supervisor = Supervisor(_children(settings, host, port), MAX_RESTARTS, RESTART_WINDOW_S,
+                            STOP_TIMEOUT_S)
     stopping = False
 
     def on_signal(signum, _frame):
@@ -72,8 +71,9 @@ def run_embedded(settings: Settings, host: str | None = None, port: int | None =
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     url = f"http://{host}:{port}"
+    supervisor.start()
     try:
-        if not _wait_healthy(url, processes):
+        if not _wait_healthy(url, supervisor.processes):
             print("demisurv: the gateway or the worker failed to start", file=sys.stderr)
             return 1
         print(f"demisurv is running at {url} (database {settings.sqlalchemy_url}, "
@@ -82,11 +82,12 @@ def run_embedded(settings: Settings, host: str | None = None, port: int | None =
                  "authentication off: open, on this machine only")
               + "); Ctrl-C stops it", flush=True)
         while not stopping:
-            if any(p.poll() is not None for p in processes):
-                print("demisurv: a child process exited; stopping", file=sys.stderr)
-                return 1
+            supervisor.check()
             time.sleep(0.2)
         return 0
+    except GaveUp as exc:
+        print(f"demisurv: {exc}; stopping", file=sys.stderr)
+        return 1
     finally:
-        _stop(processes)
+        supervisor.stop()
         print("demisurv stopped", file=sys.stderr, flush=True)

@@ -1,6 +1,8 @@
 """Embedded mode end to end: `demisurv run` (what `make run` starts) on SQLite and the
-filesystem broker, driven over HTTP, then stopped with Ctrl-C (SIGINT)."""
+filesystem broker, driven over HTTP, then stopped with Ctrl-C (SIGINT); a worker killed
+mid-job is restarted and its job still completes."""
 
+import json
 import os
 import signal
 from pathlib import Path
@@ -8,31 +10,17 @@ from pathlib import Path
 import httpx
 import pytest
 
-from tests.integration.conftest import DEMISURV, free_port, spawn, wait_until
+from tests.integration.conftest import wait_until
+from tests.integration.embedded_mode import processes_in, start_embedded, worker_pid
 
-
-def processes_in(directory: Path) -> list[int]:
-    """PIDs of live processes whose working directory is ``directory``."""
-    pids = []
-    for entry in Path("/proc").iterdir():
-        if entry.name.isdigit():
-            try:
-                if Path(os.readlink(entry / "cwd")) == directory:
-                    pids.append(int(entry.name))
-            except OSError:
-                pass
-    return pids
+ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture
 def embedded(tmp_path):
-    env = {k: v for k, v in os.environ.items() if not k.startswith("DEMISURV_")}
-    env["DEMISURV_DATA_DIR"] = str(tmp_path / "var")
-    port = free_port()
-    process = spawn("embedded", [DEMISURV, "run", "--port", str(port)], env, tmp_path, cwd=tmp_path)
+    process, base = start_embedded(tmp_path)
     try:
-        wait_until(lambda: "is running at" in process.text(), 120, "embedded mode up", [process])
-        yield process, f"http://127.0.0.1:{port}", tmp_path
+        yield process, base, tmp_path
     finally:
         process.stop(signal.SIGKILL)
 
@@ -66,3 +54,29 @@ def test_embedded_mode_serves_budgets_and_runs_sweeps_then_stops_cleanly_on_ctrl
     wait_until(lambda: not processes_in(workdir), 10, "children gone")
     with pytest.raises(httpx.ConnectError):
         httpx.get(f"{base}/healthz", timeout=2)
+
+
+def test_a_killed_embedded_worker_is_restarted_and_its_job_still_completes(tmp_path):
+    # each start of a re-entry analysis sleeps 3 s (a window to kill the worker in), and a
+    # started task not done after 5 s is sent again by the reconciler
+    process, base = start_embedded(tmp_path, test_fault="sleep=3:reentry_analysis",
+                                   reconcile_stale_s="5")
+    try:
+        document = json.loads((ROOT / "examples" / "reentry" / "reference.json").read_text())
+        with httpx.Client(base_url=base, timeout=60) as c:
+            location = c.post("/v1/reentry-analyses", json=document).headers["location"]
+            wait_until(lambda: c.get(location).json()["status"] == "running", 60,
+                       "the analysis started", [process])
+            killed = worker_pid(tmp_path)
+            os.kill(killed, signal.SIGKILL)
+            wait_until(lambda: f"the worker (pid {killed}) exited (signal SIGKILL); restarting it"
+                       in process.text(), 10, "the restart said", [process])
+            wait_until(lambda: c.get(location).json()["status"] in ("completed", "failed"), 240,
+                       "the analysis over", [process])
+            job = c.get(location).json()
+            assert job["status"] == "completed", job
+            assert job["result"]["objects"]
+            new = worker_pid(tmp_path)
+            assert new is not None and new != killed
+    finally:
+        process.stop(signal.SIGKILL)
