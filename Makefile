@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: run test test-unit test-integration bench validate openapi lint migrate clean \
+.PHONY: run test test-unit test-integration bench soak validate openapi lint migrate clean \
         compose-build compose-up compose-down test-compose
 
 # Create the virtual environment and install (again whenever the dependencies change).
@@ -27,6 +27,10 @@ test-unit: $(STAMP)
 
 test-integration: $(STAMP)
 	$(BIN)/python -m pytest tests/integration $(PYTEST_ARGS)
+
+soak: $(STAMP)  ## embedded mode under mixed jobs for SOAK_MINUTES (30): every job completed
+	DEMISURV_SOAK_MINUTES=$(or $(SOAK_MINUTES),30) $(BIN)/python -m pytest \
+	  tests/integration/test_embedded_soak.py -s $(PYTEST_ARGS)
 
 bench: $(STAMP)  ## benchmarks: bench-report.json and a table (PostgreSQL and Redis, as for test)
 	$(BIN)/python -m pip install --quiet -c requirements.lock -e '.[test,bench]'

@@ -191,3 +191,13 @@ def stack(postgres_url, redis_url, tmp_path_factory):
     finally:
         for process in s.processes.values():
             process.stop()
+
+
+def pytest_collection_modifyitems(config, items):
+    """The soak (tests/integration/test_embedded_soak.py) runs only when given a duration."""
+    if os.environ.get("DEMISURV_SOAK_MINUTES"):
+        return
+    soak = [item for item in items if item.get_closest_marker("soak")]
+    if soak:
+        config.hook.pytest_deselected(items=soak)
+        items[:] = [item for item in items if not item.get_closest_marker("soak")]
