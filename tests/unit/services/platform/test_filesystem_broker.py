@@ -7,7 +7,7 @@ from queue import Empty
 import pytest
 from kombu import Connection
 
-from services.platform.queue import broker_transport, transport_options
+from services.platform.queue import broker_transport, celery_config, transport_options
 from services.platform.settings import Settings
 
 
@@ -20,8 +20,9 @@ def channel(tmp_path):
 
 
 def test_a_filesystem_broker_url_uses_the_atomic_transport(tmp_path):
-    assert broker_transport(Settings(data_dir=tmp_path, broker_url="filesystem://")) == (
-        "services.platform.filesystem_broker:Transport")
+    settings = Settings(data_dir=tmp_path, broker_url="filesystem://")
+    assert broker_transport(settings) == "services.platform.filesystem_broker:Transport"
+    assert celery_config(settings)["broker_transport"] == broker_transport(settings)
     assert broker_transport(Settings(broker_url="redis://127.0.0.1:6379/0")) is None
 
 
