@@ -71,3 +71,30 @@ def test_a_message_appears_under_its_final_name_only_once_written(channel, monke
     ((names, body),) = seen
     assert [n for n in names if n.endswith(".demise.msg")] == [] and body == {"n": 2}
     assert chan._get("demise") == {"n": 2}
+
+
+def _write_messages(transport: str, options: dict, count: int) -> None:
+    with Connection("filesystem://", transport=transport, transport_options=options) as c:
+        for i in range(count):
+            c.default_channel._put("demise", {"i": i, "pad": "x" * 20_000})
+
+
+def test_a_consumer_racing_a_writing_process_reads_every_message_whole(tmp_path):
+    # kombu's own channel loses a few messages in a thousand this way (read half written)
+    import multiprocessing
+
+    settings = Settings(data_dir=tmp_path, broker_url="filesystem://")
+    transport, options, count = broker_transport(settings), transport_options(settings), 1000
+    writer = multiprocessing.get_context("spawn").Process(
+        target=_write_messages, args=(transport, options, count))
+    writer.start()
+    read = []
+    with Connection("filesystem://", transport=transport, transport_options=options) as c:
+        while len(read) < count and (writer.is_alive() or any(
+                p.name.endswith(".msg") for p in (tmp_path / "broker" / "queue").iterdir())):
+            try:
+                read.append(c.default_channel._get("demise")["i"])
+            except Empty:
+                pass
+    writer.join(30)
+    assert writer.exitcode == 0 and sorted(read) == list(range(count))
