@@ -1,14 +1,14 @@
 """study artifacts: a study's plots, drawn by a worker when its last cell finished (the gateway
 serves the stored bytes, as for every other kind's artifacts)
 
-Revision ID: 0013
+Revision ID: 0012
 Revises: 0011
 Create Date: 2026-12-18
 """
 import sqlalchemy as sa
 from alembic import op
 
-revision = "0013"
+revision = "0012"
 down_revision = "0011"
 branch_labels = None
 depends_on = None
