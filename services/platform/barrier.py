@@ -33,7 +33,7 @@ from typing import Any
 
 from sqlalchemy import Connection, Table, and_, bindparam, case, insert, or_, select, update
 
-from services.platform import jobs, leases
+from services.platform import jobs, kinds, leases
 from services.platform.db import session_scope
 from services.platform.orm import (CampaignChunk, CampaignWave, EvaluationTask, Job,
                                    OptimisationGeneration, Study, UTCDateTime, utcnow)
@@ -55,8 +55,9 @@ class Barrier:
     task's arguments after the job id; ``unit_task``: a unit row's task name; ``lease_kind``:
     a unit row's kind for people and fault injection (services.platform.leases.inject_fault);
     ``lease_prefix``: its lease names' prefix; ``counts``: the names of the reconciler's
-    counts of units and of steps it sent."""
-    job_kinds: tuple[str, ...]
+    counts of units and of steps it sent; ``name``: what a job kind's declaration names as its
+    ``barrier`` (services.platform.kinds)."""
+    name: str
     rounds: Table
     round: str
     units: Table
@@ -68,6 +69,11 @@ class Barrier:
     counts: tuple[str, str]
     # statements, built once: composing them costs more CPU than PostgreSQL takes to run them
     _statements: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def job_kinds(self) -> tuple[str, ...]:
+        """The kinds that declared this barrier theirs."""
+        return tuple(k.name for k in kinds.kinds() if k.barrier == self.name)
 
     def lease(self, job_id: str, key: Mapping) -> leases.Unit:
         """The unit's lease (``key``: its values of :attr:`unit_key`)."""
@@ -185,13 +191,13 @@ def count_down(connection: Connection, b: Barrier, job_id: str, number: int,
 
 
 GENERATIONS = Barrier(
-    job_kinds=("optimisation", "design_sweep"), rounds=OptimisationGeneration.__table__,
+    name="generations", rounds=OptimisationGeneration.__table__,
     round="generation", units=EvaluationTask.__table__, unit_key=("generation", "kind", "chunk"),
     step_task=OPTIMISATION_STEP, unit_task=lambda u: EVALUATE_TASKS[u["kind"]],
     lease_kind=lambda u: f"evaluation:{u['kind']}", lease_prefix="evaluation",
     counts=("tasks", "steps"))
 WAVES = Barrier(
-    job_kinds=("reentry_campaign",), rounds=CampaignWave.__table__, round="wave",
+    name="waves", rounds=CampaignWave.__table__, round="wave",
     units=CampaignChunk.__table__, unit_key=("chunk",), step_task=CAMPAIGN_STEP,
     unit_task=lambda u: CAMPAIGN_CHUNK, lease_kind=lambda u: "campaign_chunk",
     lease_prefix="campaign", counts=("campaign_chunks", "campaign_steps"))

@@ -69,6 +69,8 @@ class JobKind:
     step: str | None = None
     tasks: tuple[Task, ...] = ()
     reconcile: str | None = None
+    #: a multi-task kind's rounds and units: the name of its services.platform.barrier.Barrier
+    barrier: str | None = None
     #: ``fail(settings, job_id, error_type, message, send)``: how the kind's engine fails a job
     #: its step or task met a deterministic error with (its completion hooks run); None: plainly
     fail: str | None = None
