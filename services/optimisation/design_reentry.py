@@ -9,7 +9,7 @@ from the sizing, the design's wall thickness and material), the scenario's initi
 break-up altitude and demise coefficients, the orbit's inclination and the re-entry year of
 the casualty block; ``lmf_object_ids`` is the tank. The robust half (:mod:`.robust`) flies each
 sample of this configuration as a campaign does (its values applied by
-:func:`services.analyses.campaign.schema.apply_values`), so its statistics are those of a
+:func:`services.analyses.campaign.paths.apply_values`), so its statistics are those of a
 campaign of this configuration with the same uncertainties and seed.
 """
 

@@ -4,7 +4,7 @@ of the scenario's uncertainty block, and the statistics over them.
 Every design meets the same N samples (common random numbers, :mod:`.uncertainty`), so what
 the samples share is computed once per scenario and process (:func:`sample_flights`): each
 sample's values applied to the scenario's spacecraft configuration as a campaign applies them
-(:func:`services.analyses.campaign.schema.apply_values`), its material table, its parent phase
+(:func:`services.analyses.campaign.paths.apply_values`), its material table, its parent phase
 to main break-up (:func:`models.demise.simulation.simulate_parent`, which does not depend on
 the tanks) and the population density its debris meets. A design then costs one compiled tank
 trajectory per sample (:func:`models.demise.simulation.fly_fragment_cached`, as
@@ -44,7 +44,7 @@ from models.materials import Material
 from models.tanks import TankLayout
 from services.analyses.campaign import statistics as S
 from services.analyses.campaign.run import EC_LIMIT
-from services.analyses.campaign.schema import apply_values
+from services.analyses.campaign.paths import apply_values
 from services.analyses.casualty.risk import band_population, impact_latitudes
 from services.analyses.reentry.run import build_spacecraft
 from services.analyses.reentry.schema import ObjectIn, ReentryConfig

@@ -31,8 +31,9 @@ from models.materials import Material
 from services.analyses.campaign import statistics as S
 from services.analyses.campaign.records import json_key
 from services.analyses.campaign.sampling import sample_values
-from services.analyses.campaign.schema import (CampaignConfig, Input, apply_values,
-                                               check_campaign_config, correlation_groups)
+from services.analyses.campaign.paths import apply_values
+from services.analyses.campaign.schema import (CampaignConfig, Input, check_campaign_config,
+                                               correlation_groups)
 from services.analyses.casualty.risk import band_population, harm_rule, impact_latitudes
 from services.analyses.reentry.run import simulate_reentry
 from services.analyses.reentry.schema import ReentryConfig

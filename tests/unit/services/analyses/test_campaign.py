@@ -12,7 +12,8 @@ from models.casualty import population
 from models.materials import material_table
 from services.analyses.campaign.run import prepare, result_document, run_local, run_samples
 from services.analyses.campaign.records import samples_csv
-from services.analyses.campaign.schema import CampaignConfig, apply_values
+from services.analyses.campaign.paths import apply_values
+from services.analyses.campaign.schema import CampaignConfig
 from services.analyses.reentry.run import run_reentry
 from services.analyses.reentry.schema import ReentryConfig
 

@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 
 from models.materials import material_table
-from services.analyses.campaign.schema import (CampaignConfig, apply_values,
-                                               check_campaign_config, expanded_set)
+from services.analyses.campaign.paths import apply_values
+from services.analyses.campaign.schema import CampaignConfig, check_campaign_config, expanded_set
 from services.platform.errors import InputError, format_error
 
 ROOT = Path(__file__).resolve().parents[4]
