@@ -24,6 +24,8 @@ import pytest
 import redis
 from sqlalchemy import create_engine, make_url, text
 
+from tests.integration.browser import chromium  # noqa: F401 (a fixture of the browser tests)
+
 POSTGRES_ADMIN_URL = os.environ.get("DEMISURV_TEST_POSTGRES_URL",
                                     "postgresql+psycopg://postgres@127.0.0.1:5432/postgres")
 REDIS_URL = os.environ.get("DEMISURV_TEST_REDIS_URL", "redis://127.0.0.1:6379")

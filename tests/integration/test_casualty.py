@@ -1,9 +1,8 @@
 """Casualty assessments through the real gateway, broker, demise worker and database, and the
-compliance report rendered in a real headless browser (Debian's Chromium)."""
+compliance report rendered in a real headless browser (Debian's Chromium; skipped where there
+is none, see tests/integration/browser.py)."""
 
 import json
-import shutil
-import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -14,7 +13,6 @@ from tests.integration.conftest import DEMISURV, free_port, http_ok, spawn, wait
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = json.loads((ROOT / "examples/casualty/reference.json").read_text())
 FIRST_RUN_S = 240
-CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
 
 class Tables(HTMLParser):
@@ -49,16 +47,10 @@ class Tables(HTMLParser):
             self._cell += data
 
 
-def chromium(profile: Path, *args: str) -> subprocess.CompletedProcess:
-    """Headless Chromium with a throw-away profile (the home folder may be read-only, as in the
-    compose stack's test container)."""
-    assert CHROMIUM, "Chromium is needed (apt-get install chromium; .ci/run installs it)"
-    return subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu",
-                           "--hide-scrollbars", f"--user-data-dir={profile}", *args],
-                          capture_output=True, text=True, timeout=120)
-
-
-def test_casualty_assessment_with_prefer_wait_and_its_report_in_a_browser(stack, tmp_path):
+@pytest.fixture(scope="module")
+def assessment(stack):
+    """The reference assessment through the stack with ``Prefer: wait``, its resource and its
+    report (HTML and JSON), for the tests below."""
     with stack.client() as c:
         response = c.post("/v1/casualty-assessments", json=CONFIG,
                           headers={"Prefer": f"wait={FIRST_RUN_S}"}, timeout=FIRST_RUN_S + 30)
@@ -68,17 +60,24 @@ def test_casualty_assessment_with_prefer_wait_and_its_report_in_a_browser(stack,
                    FIRST_RUN_S, "casualty assessment done")
         job = c.get(location).json()
         assert job["status"] == "completed", job["error"]
-        page = c.get(f"{location}/report.html")
-        report_json = c.get(f"{location}/report.json")
-    result = job["result"]
-    assert report_json.json() == result
+        return {"location": location, "job": job, "page": c.get(f"{location}/report.html"),
+                "report_json": c.get(f"{location}/report.json")}
+
+
+def test_casualty_assessment_with_prefer_wait_and_its_report(assessment):
+    result = assessment["job"]["result"]
+    assert assessment["report_json"].json() == result
     assert result["casualty_expectation"] > 0 and {v["rule"] for v in result["verdicts"]} >= {
         "NASA-STD-8719.14", "ESSB-ST-U-007", "FR-RT-2011", "FAA-14-CFR-450.101"}
+    page = assessment["page"]
     assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
 
+
+def test_the_casualty_report_in_a_browser(chromium, assessment, stack, tmp_path):
+    result, location = assessment["job"]["result"], assessment["location"]
     path = tmp_path / "report.html"
-    path.write_bytes(page.content)
-    dom = chromium(tmp_path / "profile", "--dump-dom", path.as_uri())
+    path.write_bytes(assessment["page"].content)
+    dom = chromium.run(tmp_path / "profile", "--dump-dom", path.as_uri())
     assert dom.returncode == 0, dom.stderr
     tables = Tables()
     tables.feed(dom.stdout)
@@ -89,7 +88,8 @@ def test_casualty_assessment_with_prefer_wait_and_its_report_in_a_browser(stack,
                                                for v in result["verdicts"]]
     assert tables.svg_in_figure
     shot = tmp_path / "report.png"
-    out = chromium(tmp_path / "profile", "--window-size=1100,1500", f"--screenshot={shot}", path.as_uri())
+    out = chromium.run(tmp_path / "profile", "--window-size=1100,1500", f"--screenshot={shot}",
+                       path.as_uri())
     assert out.returncode == 0 and shot.read_bytes()[:4] == b"\x89PNG"
     assert shot.stat().st_size > 50_000  # a rendered page, not a blank one
 
@@ -101,8 +101,8 @@ def test_casualty_assessment_with_prefer_wait_and_its_report_in_a_browser(stack,
     try:
         wait_until(lambda: http_ok(f"http://127.0.0.1:{port}/healthz"), 60, "open gateway",
                    [api])
-        served = chromium(tmp_path / "profile", "--enable-logging=stderr", "--v=0",
-                          "--dump-dom", f"http://127.0.0.1:{port}{location}/report.html")
+        served = chromium.run(tmp_path / "profile", "--enable-logging=stderr", "--v=0",
+                              "--dump-dom", f"http://127.0.0.1:{port}{location}/report.html")
     finally:
         api.stop()
     assert served.returncode == 0, served.stderr

@@ -1,13 +1,13 @@
 """The documentation pages (DEMISURV_DOCS=true) in a real browser, served by a real gateway:
 they render the API from this gateway's OpenAPI document, under the gateway's
-Content-Security-Policy, without a request to another host."""
+Content-Security-Policy, without a request to another host (skipped where there is no
+Chromium, see tests/integration/browser.py)."""
 
 import re
 
 import pytest
 
 from tests.integration.conftest import DEMISURV, free_port, http_ok, spawn, wait_until
-from tests.integration.test_casualty import chromium
 
 
 @pytest.fixture(scope="module")
@@ -29,10 +29,10 @@ def docs_gateway(stack, tmp_path_factory):
     ("/redoc", "/v1/mission-budgets"),           # ReDoc lists the paths
 ])
 def test_the_documentation_renders_the_api_in_a_browser_loading_nothing_elsewhere(
-        docs_gateway, tmp_path, page, rendered):
+        chromium, docs_gateway, tmp_path, page, rendered):
     # --host-resolver-rules: any host but this gateway's fails to resolve, so a page that
     # needed a CDN would render nothing
-    out = chromium(tmp_path / "profile", "--enable-logging=stderr", "--v=0",
+    out = chromium.run(tmp_path / "profile", "--enable-logging=stderr", "--v=0",
                    "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
                    "--virtual-time-budget=15000", "--dump-dom", f"{docs_gateway}{page}")
     assert out.returncode == 0, out.stderr

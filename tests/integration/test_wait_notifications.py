@@ -6,7 +6,9 @@ test session, so that its engine's statements can be counted; jobs are created a
 with the job lifecycle's own functions, as a worker finishes them."""
 
 import asyncio
+import threading
 import time
+from collections import Counter
 
 import httpx
 import pytest
@@ -37,14 +39,31 @@ def new_jobs(settings, n):
 
 
 class Statements:
-    """Counts the SQL statements the gateway's engine sends."""
+    """Counts the SQL statements the gateway's engine sends about the waiters' jobs: those with
+    one of their ids among the parameters. Whatever else the process sends on that engine (a
+    pool's housekeeping, another test's leftovers) is not a waiter's and is not counted."""
 
-    def __init__(self, settings):
-        self.engine, self.count = get_engine(settings), 0
+    def __init__(self, settings, job_ids):
+        self.engine, self.ids = get_engine(settings), set(job_ids)
+        self.per_job: Counter[str] = Counter()
+        self._lock = threading.Lock()  # the gateway reads in its thread pool
         event.listen(self.engine, "before_cursor_execute", self._seen)
 
-    def _seen(self, *_args):
-        self.count += 1
+    def _seen(self, _connection, _cursor, _statement, parameters, _context, executemany):
+        for params in (parameters if executemany else [parameters]):
+            values = params.values() if isinstance(params, dict) else (params or ())
+            named = {str(v) for v in values} & self.ids
+            with self._lock:
+                self.per_job.update(named)
+
+    @property
+    def count(self) -> int:
+        with self._lock:
+            return sum(self.per_job.values())
+
+    def each_job_read(self) -> bool:
+        with self._lock:
+            return len(self.per_job) == len(self.ids)
 
     def close(self):
         event.remove(self.engine, "before_cursor_execute", self._seen)
@@ -63,7 +82,7 @@ def test_waiters_cost_the_database_nothing_until_their_job_finishes(settings):
     async def scenario():
         app = create_app(settings)
         events = job_events(settings)
-        statements = Statements(settings)
+        statements = Statements(settings, ids)
         async with httpx.AsyncClient(transport=httpx.ASGITransport(app=app),
                                      base_url="http://gateway", timeout=60) as client:
             waiting = [asyncio.create_task(client.get(f"/v1/sweeps/{i}",
@@ -71,7 +90,10 @@ def test_waiters_cost_the_database_nothing_until_their_job_finishes(settings):
                        for i in ids]
             await until(lambda: events.waiting == WAITERS)
             settled = time.monotonic()
-            for _ in range(20):  # until every waiter has read its job once and sleeps
+            # every waiter has read its job once (on a busy machine the listening connection
+            # may take longer to come up than the quiet spell below)
+            await until(statements.each_job_read)
+            for _ in range(20):  # and then sleeps: no more statements about the waiters' jobs
                 before = statements.count
                 await asyncio.sleep(0.5)
                 if statements.count == before:

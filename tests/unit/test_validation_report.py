@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from validation import atmosphere, ble, casualty, debris, flux, mission, paper, trajectory
-from validation.report import render_markdown
+from validation.report import RELATIVE, render_markdown
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = json.loads((ROOT / "docs" / "validation.json").read_text())
@@ -26,19 +26,38 @@ def _committed(ident: str) -> dict:
     return next(s for s in DOC["sections"] if s["id"] == ident)
 
 
-def _same(a, b) -> bool:
+def _same(a, b, abs_tol: float = 0.0) -> bool:
     if isinstance(a, float) or isinstance(b, float):
         if a is None or b is None:
             return a is b
-        return math.isclose(a, b, rel_tol=REL, abs_tol=1e-300)
+        return math.isclose(a, b, rel_tol=REL, abs_tol=abs_tol)
     return a == b
+
+
+def _residual_abs_tol(row: dict) -> float:
+    """What the residual may differ by when model and reference agree to REL.
+
+    A residual is a difference of nearly equal numbers (4e-14 % where the model reproduces its
+    reference to the last bits), so its own relative round-off is large and differs between
+    CPUs (numpy's vector paths for exp, sin, ... round differently); a relative comparison of
+    it is a comparison of noise. A change of REL (relative) in the model moves a relative
+    residual (in %) by 100 REL and an absolute one by REL |model|: the residual is held to the
+    tolerance its model value is held to, no tighter. The model and reference are still
+    compared relatively (abs_tol 0), so a small value cannot pass as zero."""
+    if row["residual"] is None or row["model"] is None or row["reference"] is None:
+        return 0.0
+    if row["residual_kind"] == RELATIVE:
+        return 100.0 * REL
+    return REL * max(abs(row["model"]), abs(row["reference"]))
 
 
 def _assert_rows_equal(fresh: list[dict], committed: list[dict]):
     assert [r["check"] for r in fresh] == [r["check"] for r in committed]
     for f, c in zip(fresh, committed):
-        for key in ("model", "reference", "residual", "passed"):
+        for key in ("model", "reference", "passed"):
             assert _same(f[key], c[key]), (f["check"], key, f[key], c[key])
+        assert _same(f["residual"], c["residual"], _residual_abs_tol(c)), \
+            (f["check"], "residual", f["residual"], c["residual"])
 
 
 def _assert_tables_equal(fresh: list[dict], committed: list[dict]):
