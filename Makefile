@@ -18,8 +18,13 @@ $(STAMP): pyproject.toml requirements.lock
 run: $(STAMP)  ## embedded mode: SQLite, filesystem broker, gateway and one worker
 	$(BIN)/demisurv run
 
+# The suite in TEST_WORKERS processes (pytest-xdist), each test module in one of them, so that a
+# module's fixtures start once; each process starts its own stack (a PostgreSQL database, a Redis
+# database of 1-15, gateway and worker). TEST_WORKERS=0 runs it in this process.
+TEST_WORKERS ?= 2
+
 test: $(STAMP)  ## unit and integration tests (needs PostgreSQL and Redis: see .ci/run)
-	@$(BIN)/python -m pytest $(PYTEST_ARGS); rc=$$?; \
+	@$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadscope $(PYTEST_ARGS); rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "pytest collected no tests"; fi; exit $$rc
 
 test-unit: $(STAMP)

@@ -144,6 +144,8 @@ services:
       # the suite's own processes decide authentication (tests/integration/test_auth.py turns
       # it on); the stack's DEMISURV_AUTH would make every other test's request a 401
       DEMISURV_AUTH: "false"
+      # the test image installs Chromium: its browser tests must run, not be skipped
+      DEMISURV_REQUIRE_BROWSER: "1"
     depends_on:
       postgres:
         condition: service_healthy
