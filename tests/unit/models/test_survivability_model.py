@@ -106,11 +106,14 @@ def test_component_fully_hidden_behind_another_gets_cf_zero_from_that_direction(
     # a small tank right behind a big one, particles along -x (from the ram side)
     big, small = sphere(0, (0.3, 0, 0), r=0.3), sphere(1, (-0.3, 0, 0), r=0.1)
     vhat = np.array([[-1.0, 0.0, 0.0]])
-    assert cf_ball_circle([big, small], vhat)[1, 0] == 0.0
-    assert cf_ball_polygon([big, small], vhat)[1, 0] == 0.0
+    # 0 to rounding: 1 - (shadowed share) is a difference of nearly equal numbers, whose noise
+    # is an ulp of 1 (1.1e-16) and may differ between CPUs
+    hidden = pytest.approx(0.0, abs=1e-15)
+    assert cf_ball_circle([big, small], vhat)[1, 0] == hidden
+    assert cf_ball_polygon([big, small], vhat)[1, 0] == hidden
     env = single_element_environment(flux=100.0, speed_km_s=12.0)
     det = component_penetration(cube_scenario(env), [big, small], 1)["details"]
-    assert det["cf_hyp"][0, 1, 0] == 0.0                   # +x face, small tank
+    assert det["cf_hyp"][0, 1, 0] == hidden                # +x face, small tank
 
 
 def test_shield_upstream_only_counts():
