@@ -15,6 +15,8 @@ from services.platform.db import session_scope
 from services.platform.orm import CampaignChunk, CampaignWave, Job
 from services.platform.queue import CAMPAIGN_CHUNK, CAMPAIGN_STEP
 
+import message_loop
+
 ROOT = Path(__file__).resolve().parents[4]
 
 
@@ -38,18 +40,9 @@ def deliver(settings, message, send) -> None:
 
 
 def drive(settings, job_id: str, twice: bool = False) -> list[tuple]:
-    sent: list[tuple] = []
-    pending = [(CAMPAIGN_STEP, job_id, 0)]
-
-    def send(*message) -> None:
-        sent.append(message)
-        pending.append(message)
-
-    while pending:
-        message = pending.pop(0)
-        for _ in range(2 if twice else 1):
-            deliver(settings, message, send)
-    return sent
+    """Deliver the job's messages until none is left (each twice with ``twice``); every one sent."""
+    return message_loop.drive((CAMPAIGN_STEP, job_id, 0),
+                              lambda message, send: deliver(settings, message, send), twice)
 
 
 def result(settings, job_id: str) -> dict:

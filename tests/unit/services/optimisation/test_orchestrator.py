@@ -17,6 +17,8 @@ from services.platform.migrate import upgrade
 from services.platform.orm import EvaluationTask, Job, OptimisationGeneration
 from services.platform.queue import EVALUATE_TASKS, OPTIMISATION_STEP
 
+import message_loop
+
 GENERATIONS = 2
 
 
@@ -37,19 +39,9 @@ def deliver(settings, message, send) -> None:
 
 
 def drive(settings, job_id: str, twice: bool = False) -> list[tuple]:
-    """Deliver messages until none is left (each twice with ``twice``); every one sent."""
-    sent: list[tuple] = []
-    pending = [(OPTIMISATION_STEP, job_id, 0)]
-
-    def send(*message) -> None:
-        sent.append(message)
-        pending.append(message)
-
-    while pending:
-        message = pending.pop(0)
-        for _ in range(2 if twice else 1):
-            deliver(settings, message, send)
-    return sent
+    """Deliver the job's messages until none is left (each twice with ``twice``); every one sent."""
+    return message_loop.drive((OPTIMISATION_STEP, job_id, 0),
+                              lambda message, send: deliver(settings, message, send), twice)
 
 
 def job(settings, job_id: str) -> Job:
