@@ -95,14 +95,21 @@ def list_jobs(session: Session, kinds: tuple[str, ...], scope: str | None, limit
               after: tuple[datetime, str] | None = None) -> list[Job]:
     """A page of jobs of those kinds that ``scope`` may see, newest first: ``limit`` of them
     after the (created_at, id) of the last one of the page before."""
-    query = select(Job).where(Job.kind.in_(kinds))
+    return newest_first(session, Job, select(Job).where(Job.kind.in_(kinds)), scope, limit, after)
+
+
+def newest_first(session: Session, model, query, scope: str | None, limit: int,
+                 after: tuple[datetime, str] | None = None) -> list:
+    """A page of ``query``'s rows of ``model`` (a job or a study: ``owner``, ``created_at``,
+    ``id``) that ``scope`` may see, newest first: ``limit`` of them after the (created_at, id)
+    of the last one of the page before (a cursor that holds while rows are added)."""
     if scope is not None:
-        query = query.where(Job.owner == scope)
+        query = query.where(model.owner == scope)
     if after is not None:
-        created_at, job_id = after
-        query = query.where(or_(Job.created_at < created_at,
-                                and_(Job.created_at == created_at, Job.id < job_id)))
-    return list(session.scalars(query.order_by(Job.created_at.desc(), Job.id.desc())
+        created_at, row_id = after
+        query = query.where(or_(model.created_at < created_at,
+                                and_(model.created_at == created_at, model.id < row_id)))
+    return list(session.scalars(query.order_by(model.created_at.desc(), model.id.desc())
                                 .limit(limit)))
 
 

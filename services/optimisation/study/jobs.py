@@ -20,12 +20,13 @@ from __future__ import annotations
 
 from typing import Any
 
-from sqlalchemy import Connection, and_, func, insert, or_, select, update
+from sqlalchemy import Connection, func, insert, select, update
 from sqlalchemy.orm import Session
 
 from services.optimisation.job_input import KIND_OPTIMISATION, job_input
 from services.optimisation.study.schema import Cell, study_axes
 from services.optimisation.study.summary import cell_summary
+from services.platform.jobs import newest_first
 from services.platform.orm import FINAL_STATUSES, Job, Study, new_id, utcnow
 
 _jobs, _studies = Job.__table__, Study.__table__
@@ -131,15 +132,7 @@ def list_studies(session: Session, scope: str | None, limit: int,
                  after: tuple[Any, str] | None = None) -> list[Study]:
     """A page of the studies ``scope`` may see, newest first (as services.platform.jobs
     .list_jobs)."""
-    query = select(Study)
-    if scope is not None:
-        query = query.where(Study.owner == scope)
-    if after is not None:
-        created_at, study_id = after
-        query = query.where(or_(Study.created_at < created_at,
-                                and_(Study.created_at == created_at, Study.id < study_id)))
-    return list(session.scalars(query.order_by(Study.created_at.desc(), Study.id.desc())
-                                .limit(limit)))
+    return newest_first(session, Study, select(Study), scope, limit, after)
 
 
 def cell_jobs(session: Session, study_id: str, with_results: bool = False) -> list[Any]:

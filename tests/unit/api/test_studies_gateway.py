@@ -86,3 +86,15 @@ def test_a_studys_plots_are_the_bytes_a_worker_stored_once_it_is_final(client, s
     assert served.headers["content-type"].startswith("image/svg+xml")
     assert client.get(f"{location}/plots/min_pnp.png").content[:4] == b"\x89PNG"
     assert client.get(f"{location}/plots/pareto.png").status_code == 404
+
+
+def test_the_studies_list_pages_newest_first_with_a_cursor_and_repeats_none(client):
+    made = [client.post("/v1/studies", json=SMALL | {"name": f"study {k}"})
+            .headers["location"].rsplit("/", 1)[1] for k in range(3)]
+    first = client.get("/v1/studies", params={"limit": 2}).json()
+    assert first["next_cursor"] is not None and len(first["items"]) == 2
+    second = client.get("/v1/studies", params={"limit": 2, "cursor": first["next_cursor"]}).json()
+    assert second["next_cursor"] is None
+    listed = [item["id"] for item in first["items"] + second["items"]]
+    assert listed == made[::-1]  # newest first, each once
+    assert [item["name"] for item in first["items"]] == ["study 2", "study 1"]
