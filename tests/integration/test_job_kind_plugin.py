@@ -5,7 +5,10 @@ job router gives a kind, end to end through Redis and PostgreSQL."""
 import uuid
 
 from tests.integration.conftest import wait_until
-from tests.toy_kind import PREFIX
+
+#: tests/toy_kind.py's prefix, written out: importing that module would register the toy kind
+#: in this test process too, where other tests build the app (its OpenAPI document) without it
+PREFIX = "/v1/toy-sums"
 
 #: the one worker runs every queue: a job of another test may be ahead of the toy's
 BUSY_S = 240
