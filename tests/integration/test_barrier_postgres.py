@@ -4,10 +4,9 @@ last), and a unit's lease is an advisory lock the reconciler reads (a held unit 
 unit started and no longer held died)."""
 
 import threading
-import uuid
 
 import pytest
-from sqlalchemy import create_engine, make_url, select, text, update
+from sqlalchemy import select, update
 
 from services.analyses.campaign.schema import KIND_CAMPAIGN
 from services.platform import barrier, jobs, leases
@@ -17,6 +16,7 @@ from services.platform.migrate import upgrade
 from services.platform.orm import CampaignChunk, CampaignWave, Job, utcnow
 from services.platform.queue import CAMPAIGN_CHUNK, CAMPAIGN_STEP
 from services.platform.settings import Settings
+from tests.integration.conftest import throwaway_database
 
 UNITS = 8
 
@@ -24,19 +24,12 @@ UNITS = 8
 @pytest.fixture(scope="module")
 def settings(postgres_url, tmp_path_factory):
     # a database of its own: the stack's beat would reconcile the jobs of the session's
-    admin = create_engine(postgres_url, isolation_level="AUTOCOMMIT")
-    name = f"demisurv_barrier_{uuid.uuid4().hex[:10]}"
-    with admin.connect() as c:
-        c.execute(text(f'CREATE DATABASE "{name}"'))
-    url = make_url(postgres_url).set(database=name).render_as_string(hide_password=False)
-    upgrade(url)
-    yield Settings(data_dir=tmp_path_factory.mktemp("barrier"), database_url=url,
-                   broker_url="memory://", auth=False)
-    for redoable in (False, True):
-        get_engine(Settings(database_url=url, broker_url="memory://"), redoable).dispose()
-    with admin.connect() as c:
-        c.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
-    admin.dispose()
+    with throwaway_database("demisurv_barrier", postgres_url) as url:
+        upgrade(url)
+        yield Settings(data_dir=tmp_path_factory.mktemp("barrier"), database_url=url,
+                       broker_url="memory://", auth=False)
+        for redoable in (False, True):
+            get_engine(Settings(database_url=url, broker_url="memory://"), redoable).dispose()
 
 
 class Broker:

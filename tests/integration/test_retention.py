@@ -5,11 +5,10 @@ and by the orchestrator's beat (a real worker with DEMISURV_RETENTION_DAYS)."""
 import json
 import os
 import subprocess
-import uuid
 from datetime import timedelta
 
 import pytest
-from sqlalchemy import create_engine, func, make_url, select, text
+from sqlalchemy import func, select
 
 from services.platform import retention
 from services.platform.db import session_scope
@@ -17,7 +16,8 @@ from services.platform.migrate import upgrade
 from services.platform.orm import (CampaignChunk, CampaignWave, EvaluationTask, Job, JobArtifact,
                                    OptimisationGeneration, Study, utcnow)
 from services.platform.settings import Settings
-from tests.integration.conftest import DEMISURV, POSTGRES_ADMIN_URL, Stack, free_port, wait_until
+from tests.integration.conftest import (DEMISURV, Stack, free_port, throwaway_database,
+                                        wait_until)
 from tests.integration.test_reliability import Redis
 
 RECORDS = (JobArtifact, OptimisationGeneration, EvaluationTask, CampaignWave, CampaignChunk)
@@ -25,16 +25,9 @@ RECORDS = (JobArtifact, OptimisationGeneration, EvaluationTask, CampaignWave, Ca
 
 @pytest.fixture
 def database():
-    admin = create_engine(POSTGRES_ADMIN_URL, isolation_level="AUTOCOMMIT")
-    name = f"demisurv_retention_{uuid.uuid4().hex[:8]}"
-    with admin.connect() as c:
-        c.execute(text(f'CREATE DATABASE "{name}"'))
-    url = make_url(POSTGRES_ADMIN_URL).set(database=name).render_as_string(hide_password=False)
-    upgrade(url)
-    yield url
-    with admin.connect() as c:
-        c.execute(text(f'DROP DATABASE IF EXISTS "{name}" WITH (FORCE)'))
-    admin.dispose()
+    with throwaway_database("demisurv_retention") as url:
+        upgrade(url)
+        yield url
 
 
 def _job(session, kind, status, finished_days_ago, study=None, cell=None):
