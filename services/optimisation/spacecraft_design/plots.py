@@ -51,7 +51,7 @@ def front_figure(front: list[dict], rows: list[dict], objectives: list[str], fmt
 FIELD_WORDS = {"material": "material", "shape": "shape", "quantity": "copies",
                "thickness_mm": "wall thickness (mm)", "radius_m": "radius (m)",
                "length_m": "length (m)", "width_m": "width (m)", "volume_m3": "volume (m³)",
-               "mass_kg": "mass (kg)"}
+               "mass_kg": "mass (kg)", "attachment": "attached to"}
 #: each objective's score in words (the colourbar of the variables' plot)
 OBJECTIVE_WORDS = {
     "casualty_expectation": "casualty score 1 / (1 + E_c / 1e-4),\nhigher is a lower casualty "
@@ -76,16 +76,23 @@ class Gene:
     """One axis of the variables' plot: a gene of the design space."""
 
     path: str  # the variable's
-    axis: int | None  # a position's coordinate (0, 1, 2), else None
+    axis: int | None  # a position's coordinate (0, 1, 2; along an attachment 0, 1), else None
     label: str  # in words, with its unit
     lower: float
     upper: float
     choices: tuple | None = None
     integer: bool = False
+    #: a position's coordinates: x, y, z in the body frame, u, v along an attachment
+    letters: str = "xyz"
 
     @property
     def name(self) -> str:
-        return self.path if self.axis is None else f"{self.path}.{'xyz'[self.axis]}"
+        return self.path if self.axis is None else f"{self.path}.{self.letters[self.axis]}"
+
+    @property
+    def tick_labels(self) -> list[str]:
+        """A categorical axis' ticks: its choices (an attachment's null as "none")."""
+        return ["none" if c is None else str(c) for c in self.choices]
 
     def value(self, row: dict):
         """The design's value of this gene (a front row's ``variables``)."""
@@ -100,8 +107,9 @@ class Gene:
 
 
 def genes(ds) -> list[Gene]:
-    """The axes of a design space (:class:`.space.DesignSpace`), a position's three genes each
-    its own; a range of one value is widened by 0.5 either side."""
+    """The axes of a design space (:class:`.space.DesignSpace`), a position's three genes (two
+    along an attachment: u, v) each its own; a range of one value is widened by 0.5 either
+    side."""
     out = []
     components = ds.base["spacecraft"]["components"]
     for v in ds.variables:
@@ -112,11 +120,14 @@ def genes(ds) -> list[Gene]:
             lows, highs = list(v.lower), list(v.upper)
         for k, (lo, hi) in enumerate(zip(lows, highs)):
             position = v.field == "position_m"
-            words = f"position {'xyz'[k]} (m)" if position else FIELD_WORDS[v.field]
+            letters = "uv" if v.size == 2 else "xyz"
+            words = (f"position {letters[k]} (m)" + (" along\nits attachment" if v.size == 2
+                                                     else "")
+                     if position else FIELD_WORDS[v.field])
             if hi - lo <= 0.0:
                 lo, hi = lo - 0.5, hi + 0.5
             out.append(Gene(v.path, k if position else None, f"{cid}\n{words}", lo, hi,
-                            v.choices, v.is_integer))
+                            v.choices, v.is_integer, letters))
     return out
 
 
@@ -157,7 +168,7 @@ def build_variables_figure(front: list[dict], ds, objectives: list[str], case: s
         ax.spines["right"].set_position(("data", i))
         ax.set_ylim(gene.lower, gene.upper)
         if gene.choices is not None:
-            ax.set_yticks(range(len(gene.choices)), list(gene.choices))
+            ax.set_yticks(range(len(gene.choices)), gene.tick_labels)
         elif gene.integer:
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         else:

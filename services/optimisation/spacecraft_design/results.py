@@ -15,8 +15,9 @@ from services.spacecraft.document import SpacecraftDocument
 def _flat(name: str, value) -> dict:
     if isinstance(value, dict):  # a box's corners: name.min.x ...
         return {k: x for key, v in value.items() for k, x in _flat(f"{name}.{key}", v).items()}
-    if isinstance(value, list):
-        return {f"{name}.{axis}": x for axis, x in zip("xyz", value)}
+    if isinstance(value, list):  # a position: [x, y, z], or [u, v] along an attachment
+        return {f"{name}.{axis}": x for axis, x in zip("uv" if len(value) == 2 else "xyz",
+                                                          value)}
     return {name: value}
 
 

@@ -9,7 +9,14 @@ Variables (``path`` into the document, :mod:`.space`):
   along a line through the component's position, or on the regular polygon of ``polygon``
   centred on it (the tank problem's layout, MODELS.md 6.3);
 * ``components[<id>].thickness_mm`` (the component's wall): continuous in ``[min, max]``;
-* ``components[<id>].position_m``: continuous in the box ``[min, max]`` (three genes);
+* ``components[<id>].position_m``: continuous in the box ``[min, max]`` (three genes, body
+  frame), or with ``"frame": "attachment"`` in the rectangle ``[min, max]`` of the plane of the
+  component's attachment (two genes ``[u, v]``: the body axes other than the attachment's
+  normal, in x, y, z order), the coordinate along the normal set so the component touches it;
+* ``components[<id>].attachment``: categorical, ``choices`` of structure faces (``+x`` ...
+  ``-z``), panel component ids and ``null`` (unattached: an internal component released at
+  break-up); decoding sets the coordinate along the face's or panel's normal so that each copy
+  touches it (:mod:`.attachment`);
 * ``components[<id>].radius_m``, ``.length_m``, ``.width_m``, ``.volume_m3``, ``.mass_kg``:
   a sized dimension of the component's kind, continuous in ``[min, max]``.
 """
@@ -21,13 +28,14 @@ from typing import Annotated, Literal, Union
 from pydantic import Field
 
 from services.optimisation.scenario import OptimiserSpec, StrictModel
-from services.spacecraft.base import Vector3
+from services.spacecraft.base import Coordinate, Vector3
 from services.spacecraft.document import SpacecraftDocument
 
 #: at most this many variables (the paper's next step has 28)
 MAX_VARIABLES = 200
 
-Bound = Union[Annotated[float, Field(allow_inf_nan=False)], Vector3]
+Bound = Union[Annotated[float, Field(allow_inf_nan=False)], tuple[Coordinate, Coordinate],
+              Vector3]
 
 
 class PolygonIn(StrictModel):
@@ -46,17 +54,27 @@ class VariableIn(StrictModel):
     """One design variable: a path into the document and the values it may take."""
 
     path: str = Field(description="components[<id>].material | .shape | .quantity | "
-                                  ".thickness_mm | .position_m | .radius_m | .length_m | "
-                                  ".width_m | .volume_m3 | .mass_kg")
-    choices: list[str] | None = Field(None, min_length=1, max_length=100,
-                                      description="material or shape: the values to choose "
-                                                  "from (categorical)")
+                                  ".thickness_mm | .position_m | .attachment | .radius_m | "
+                                  ".length_m | .width_m | .volume_m3 | .mass_kg")
+    choices: list[str | None] | None = Field(
+        None, min_length=1, max_length=100,
+        description="material, shape or attachment: the values to choose from (categorical); "
+                    "an attachment's are structure faces (+x ... -z), panel component ids (an "
+                    "int id written as a string, as in a path) and null (unattached)")
     min: Bound | None = Field(None, description="quantity (count), thickness_mm (mm), "
-                                                "position_m ([x, y, z] m) or a size (m, m^3, "
-                                                "kg): the lower bound")
+                                                "position_m ([x, y, z] m; frame attachment: "
+                                                "[u, v] m) or a size (m, m^3, kg): the lower "
+                                                "bound")
     max: Bound | None = Field(None, description="quantity (count), thickness_mm (mm), "
-                                                "position_m ([x, y, z] m) or a size (m, m^3, "
-                                                "kg): the upper bound")
+                                                "position_m ([x, y, z] m; frame attachment: "
+                                                "[u, v] m) or a size (m, m^3, kg): the upper "
+                                                "bound")
+    frame: Literal["body", "attachment"] | None = Field(
+        None, description="position_m: 'body' (the default) a box [x, y, z] in the body frame, "
+                          "three genes; 'attachment' a rectangle [u, v] in the plane of the "
+                          "component's attachment (u, v the body axes other than its normal, "
+                          "in x, y, z order: a face or panel normal to x is [y, z]), two genes, "
+                          "the coordinate along the normal set so the component touches it")
     spacing_m: Vector3 | None = Field(None, description="quantity: the offset between "
                                                         "neighbouring copies, m (body frame)")
     polygon: PolygonIn | None = Field(None, description="quantity, instead of spacing_m: the "

@@ -4,7 +4,8 @@ their genes and bounds, and :func:`decode`, genes to a canonical spacecraft docu
 
 Genes: one per categorical variable (its choice's index) and per integer variable, real-coded
 on bounds widened by 0.5 and decoded by rounding half up then clamping, as the tank problem's
-(:mod:`services.optimisation.design`); one per continuous scalar, three per position box.
+(:mod:`services.optimisation.design`); one per continuous scalar, three per position box, two
+per position along an attachment (``"frame": "attachment"``).
 
 Decoding starts from the document as JSON with every default written (what a job stores) and
 sets the variables' fields; a component's copies are placed last: with a quantity variable,
@@ -12,7 +13,11 @@ sets the variables' fields; a component's copies are placed last: with a quantit
 the centroid of its given positions), or with ``polygon`` on the regular n-gon of side ``k2`` x
 a copy's outer diameter centred there (:func:`models.tanks.tank_positions`, the tank problem's
 layout; the diameter of the decoded copy: :func:`copy_radius_m`); with a position variable
-alone, its given copies moved with their centroid. Continuous values are rounded to 1e-9 (mm or
+alone, its given copies moved with their centroid. A position along an attachment sets the
+centre's coordinates in the attachment's plane (:func:`.attachment.plane_axes`); a component
+with an attachment variable or such a position is then moved along the normal so that every
+copy touches its face or panel (:func:`.attachment.touch`; the rules the gateway applies are
+:mod:`.attachment`'s). Continuous values are rounded to 1e-9 (mm or
 m) so that equal documents mean equal evaluations. A :class:`Design` is the variables' values;
 its key, the SHA-256 of their canonical JSON, is the design cache's key (the document is a
 function of it and of the base document, which the job's cache key holds); :func:`document_key`
@@ -28,10 +33,11 @@ import math
 import re
 import typing
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field as dataclass_field
 
 from models.components.tank import inner_radius_for_volume_m
 from models.tanks import tank_positions
+from services.optimisation.spacecraft_design import attachment
 from services.optimisation.spacecraft_design.schema import SpacecraftOptimisation, VariableIn
 from services.platform.errors import InputError
 from services.spacecraft.expand import document_json
@@ -49,8 +55,10 @@ SIZES = {"radius_m": (0.0, 100.0, True), "length_m": (0.0, 100.0, True),
          "width_m": (0.0, 100.0, True), "volume_m3": (0.0, 1e3, True),
          "mass_kg": (1e-3, 1e6, False)}
 _PATH = re.compile(r"^components\[([^\]]+)\]\.(material|shape|quantity|thickness_mm|"
-                   r"wall\.thickness_mm|position_m|" + "|".join(SIZES) + r")$")
-FIELDS = ("material", "shape", "quantity", "thickness_mm", "position_m", *SIZES)
+                   r"wall\.thickness_mm|position_m|attachment|" + "|".join(SIZES) + r")$")
+FIELDS = ("material", "shape", "quantity", "thickness_mm", "position_m", "attachment", *SIZES)
+#: the categorical fields (one gene: the choice's index)
+CATEGORICAL = ("material", "shape", "attachment")
 
 
 @dataclass(frozen=True)
@@ -65,14 +73,20 @@ class Variable:
     upper: tuple = ()
     spacing_m: tuple | None = None
     polygon: tuple | None = None  # (plane, k2)
+    #: position_m: "body" ([x, y, z]) or "attachment" ([u, v] in the attachment's plane)
+    frame: str = "body"
+    #: attachment: what each choice sets (a panel's id as the document has it, int or str)
+    targets: tuple | None = None
 
     @property
     def size(self) -> int:
-        return 3 if self.field == "position_m" else 1
+        if self.field == "position_m":
+            return 2 if self.frame == "attachment" else 3
+        return 1
 
     @property
     def is_integer(self) -> bool:
-        return self.field in ("material", "shape", "quantity")
+        return self.field in (*CATEGORICAL, "quantity")
 
 
 @dataclass(frozen=True)
@@ -81,6 +95,9 @@ class DesignSpace:
 
     base: dict
     variables: tuple[Variable, ...]
+    #: the material table, for the kinds' sizing when decoding places a copy touching its
+    #: attachment (:func:`.attachment.touch`)
+    materials: Mapping = dataclass_field(default_factory=dict, compare=False, repr=False)
 
     def bounds(self) -> tuple[list[float], list[float], list[bool]]:
         """(lower, upper, is_integer) of the genes, in variable order (categorical: the
@@ -148,6 +165,7 @@ def design_space(request: SpacecraftOptimisation, materials: Mapping) -> DesignS
     """The request's variables checked against its document and the material table (module
     docstring); InputError naming every bad ``variables[i]`` (its path in the message)."""
     doc = request.document
+    base = document_json(doc)
     components = doc.spacecraft.components
     index_of = {str(c.id): k for k, c in enumerate(components)}
     errors: list[tuple[tuple, str]] = []
@@ -157,8 +175,8 @@ def design_space(request: SpacecraftOptimisation, materials: Mapping) -> DesignS
         found = _PATH.match(v.path)
         if not found:
             errors += _errors(i, v.path, ["not a variable path: components[<id>].material, "
-                                          ".shape, .quantity, .thickness_mm, .position_m or a "
-                                          "size (" + ", ".join(SIZES) + ")"])
+                                          ".shape, .quantity, .thickness_mm, .position_m, "
+                                          ".attachment or a size (" + ", ".join(SIZES) + ")"])
             continue
         cid, name = found.group(1), found.group(2).replace("wall.", "")
         if cid not in index_of:
@@ -175,9 +193,24 @@ def design_space(request: SpacecraftOptimisation, materials: Mapping) -> DesignS
             errors += _errors(i, v.path, [f"a {component.kind} component has no {name}"])
             continue
         msgs: list[str] = []
-        unused = [f for f in ("choices", "min", "max", "spacing_m", "polygon")
+        unused = [f for f in ("choices", "min", "max", "spacing_m", "polygon", "frame")
                   if getattr(v, f) is not None]
-        if name in ("material", "shape"):
+        if name == "position_m" and "frame" in unused:
+            unused.remove("frame")
+        if name == "attachment":
+            placed = any(base["spacecraft"]["components"][k].get(f) for f in
+                         ("position_m", "positions_m")) or any(
+                w.path == f"components[{cid}].position_m" for w in request.variables)
+            msgs += attachment.variable_errors(base["spacecraft"]["components"][k], placed,
+                                               v.choices)
+            msgs += [f"{f} does not apply to attachment" for f in unused if f != "choices"]
+            choices = tuple(v.choices or ())
+            # a panel's id as the document has it (an int id is written as in a path)
+            var = Variable(v.path, k, name, choices=choices,
+                           targets=tuple(c if c is None or c in attachment.FACES
+                                         else components[index_of[c]].id if c in index_of
+                                         else c for c in choices))
+        elif name in ("material", "shape"):
             allowed = (tuple(materials) if name == "material"
                        else _literal_choices(component, "shape") or ())
             if v.choices is None:
@@ -193,7 +226,8 @@ def design_space(request: SpacecraftOptimisation, materials: Mapping) -> DesignS
             msgs += [f"{f} does not apply to {name}" for f in unused if f != "choices"]
             var = Variable(v.path, k, name, choices=tuple(v.choices or ()))
         else:
-            size = 3 if name == "position_m" else 1
+            frame = v.frame or "body"
+            size = (2 if frame == "attachment" else 3) if name == "position_m" else 1
             lo, hi, exclusive = ({"quantity": (*QUANTITY, False),
                                   "thickness_mm": (*THICKNESS_MM, False),
                                   "position_m": (*COORDINATE_M, False)} | SIZES)[name]
@@ -201,7 +235,8 @@ def design_space(request: SpacecraftOptimisation, materials: Mapping) -> DesignS
                                                       exclusive)
             msgs += range_errors
             msgs += [f"{f} does not apply to {name}" for f in unused
-                     if f == "choices" or (f in ("spacing_m", "polygon") and name != "quantity")]
+                     if f in ("choices", "frame")
+                     or (f in ("spacing_m", "polygon") and name != "quantity")]
             if name == "quantity" and v.spacing_m is None and v.polygon is None:
                 msgs.append("needs spacing_m or polygon (where its copies go)")
             if v.spacing_m is not None and v.polygon is not None:
@@ -213,15 +248,19 @@ def design_space(request: SpacecraftOptimisation, materials: Mapping) -> DesignS
                                 "has one thickness")
             var = Variable(v.path, k, name, lower=lower, upper=upper,
                            spacing_m=None if v.spacing_m is None else tuple(v.spacing_m),
-                           polygon=None if v.polygon is None else (v.polygon.plane, v.polygon.k2))
+                           polygon=None if v.polygon is None else (v.polygon.plane, v.polygon.k2),
+                           frame=frame)
         if msgs:
             errors += _errors(i, v.path, msgs)
         else:
             out.append(var)
     errors += _polygon_errors(request, out)
+    at = {v.path: i for i, v in enumerate(request.variables)}
+    errors += [(("variables", at[v.path], "path"), f"{v.path}: {m}")
+               for v, m in attachment.combination_errors(base, out, at)]
     if errors:
         raise InputError(errors)
-    return DesignSpace(document_json(doc), tuple(out))
+    return DesignSpace(base, tuple(out), materials)
 
 
 def _polygon_errors(request: SpacecraftOptimisation, variables: list[Variable]) -> list:
@@ -310,10 +349,14 @@ def document_of(space: DesignSpace, values: Sequence) -> dict:
     doc = copy.deepcopy(space.base)
     components = doc["spacecraft"]["components"]
     placed: dict[int, dict] = {}
+    touched: set[int] = set()  # placed touching their attachment
     for v, value in zip(space.variables, values, strict=True):
         comp = components[v.index]
         if v.field in ("material", "shape"):
             comp[v.field] = value
+        elif v.field == "attachment":
+            comp["attachment"] = v.targets[v.choices.index(value)]
+            touched.add(v.index)
         elif v.field == "quantity":
             comp["quantity"] = int(value)
             placed.setdefault(v.index, {}).update(spacing=v.spacing_m, polygon=v.polygon)
@@ -322,14 +365,30 @@ def document_of(space: DesignSpace, values: Sequence) -> dict:
                             "thickness_mm": float(value)}
         elif v.field in SIZES:
             comp[v.field] = float(value)
-        else:  # position_m
+        elif v.frame == "attachment":
+            placed.setdefault(v.index, {})["plane"] = tuple(value)
+            touched.add(v.index)
+        else:  # position_m, body frame
             placed.setdefault(v.index, {})["centre"] = list(value)
     for v in space.variables:  # a sphere tank has no length, whatever sets it
         comp = components[v.index]
         if comp.get("kind") == "tank" and comp.get("shape") == "sphere":
             comp["length_m"] = None
     for index, how in placed.items():
-        _place(components[index], how.get("centre"), how.get("spacing"), how.get("polygon"))
+        centre = how.get("centre")
+        if "plane" in how:  # [u, v] in the attachment's plane; its normal set by touching
+            comp = components[index]
+            given = _given(comp)
+            centre = [sum(p[a] for p in given) / len(given) for a in range(3)] if given \
+                else [0.0] * 3
+            axes = attachment.plane_axes(attachment.normal_axis(comp["attachment"],
+                                                                components))
+            for a, x in zip(axes, how["plane"]):
+                centre[a] = x
+        _place(components[index], centre, how.get("spacing"), how.get("polygon"))
+    if touched:  # faces first: a panel that moves carries what is attached to it
+        order = sorted(touched, key=lambda k: not attachment.on_face(components[k]))
+        attachment.touch(doc, order, space.materials, _rounded)
     return doc
 
 
@@ -341,7 +400,7 @@ def decode(space: DesignSpace, genes: Sequence[float]) -> dict:
 def _place(comp: dict, centre: list | None, spacing: tuple | None,
            polygon: tuple | None = None) -> None:
     """Set the copies' positions of a component (module docstring)."""
-    given = comp.get("positions_m") or ([comp["position_m"]] if comp.get("position_m") else [])
+    given = _given(comp)
     centroid = [sum(p[a] for p in given) / len(given) for a in range(3)] if given else [0.0] * 3
     c = centre if centre is not None else centroid
     n = comp.get("quantity", 1)
@@ -355,6 +414,10 @@ def _place(comp: dict, centre: list | None, spacing: tuple | None,
         positions = [[p[a] - centroid[a] + c[a] for a in range(3)] for p in given] or [list(c)]
     comp["positions_m"] = [[_rounded(x) for x in p] for p in positions]
     comp["position_m"] = None
+
+
+def _given(comp: dict) -> list:
+    return comp.get("positions_m") or ([comp["position_m"]] if comp.get("position_m") else [])
 
 
 def canonical_json(doc: dict) -> str:
