@@ -165,7 +165,10 @@ def _type_name(schemas: dict, node: dict) -> str:
             if items:
                 parts.append(f"[{', '.join(_type_name(schemas, i) for i in items)}]")
             else:
-                parts.append(f"list of {_type_name(schemas, target.get('items', {}))}")
+                inner = _type_name(schemas, target.get("items", {}))
+                # items that may be null: "list of (string or null)", not "... or null or null"
+                parts.append(f"list of ({inner})" if inner.endswith(" or null")
+                             else f"list of {inner}")
         elif target.get("type") == "object" and "additionalProperties" in target:
             extra = target["additionalProperties"]
             parts.append("map of " + (_type_name(schemas, extra) if isinstance(extra, dict)

@@ -56,6 +56,23 @@ def test_a_bad_variable_is_refused_with_422_naming_it(stack):
     assert "'Unobtainium' is not in the material table" in errors[0]["message"]
 
 
+def test_an_attachment_that_is_no_panel_or_would_ignore_a_gene_is_refused_with_422(stack):
+    body = json.loads((ROOT / "examples/optimisation/spacecraft-mixed.json").read_text())
+    paths = [v["path"] for v in body["variables"]]
+    obc = paths.index("components[obc].attachment")
+    body["variables"][obc]["choices"] = ["+x", "tank"]
+    body["variables"].append({"path": "components[telescope].position_m",
+                              "min": [-0.1, -0.1, -0.6], "max": [0.1, 0.1, -0.5]})
+    with stack.client() as c:
+        response = c.post("/v1/optimisations", json=body)
+    assert response.status_code == 422
+    errors = response.json()["errors"]
+    assert [e["field"] for e in errors] == [f"variables[{obc}].path",
+                                            f"variables[{len(paths)}].path"], errors
+    assert "choice 'tank': 'tank' is a tank, not a panel" in errors[0]["message"]
+    assert "the body-frame gene along it would be ignored" in errors[1]["message"]
+
+
 def test_a_constraint_no_design_could_bind_is_refused_with_422_naming_it(stack):
     body = small()
     body["constraints"] = [{"type": "clearance", "min_m": 0.05},

@@ -298,7 +298,11 @@ def test_the_mixed_example_is_a_three_objective_space_over_the_eo_satellite():
     data = json.loads((EXAMPLE.parent / "spacecraft-mixed.json").read_text())
     request = request_of(data)
     ds = space.design_space(request, MATERIALS)
-    assert ds.counts == {"discrete": 7, "continuous": 19}
+    # 7 materials and shapes, 3 attachments; the wheel rw-1 along its face: 2 genes, not 3
+    assert ds.counts == {"discrete": 10, "continuous": 18}
+    assert [v.path for v in ds.variables if v.field == "attachment"] == [
+        "components[rw-1].attachment", "components[obc].attachment",
+        "components[telescope].attachment"]
     assert len(request.objectives) == 3 and search_of(request, ds).reference_points is not None
     # the decoded document moves the tank pair with its centroid, keeping their 0.9 m apart
     lower, upper, _ = ds.bounds()
