@@ -156,7 +156,7 @@ def test_the_test_image_has_redis_server_and_the_whole_tree():
 @pytest.mark.parametrize("path", ["models", "services", "workers", "api", "tests", "examples",
                                   "docs", "validation", "openapi", "pyproject.toml",
                                   "requirements.lock", "README.md", "Dockerfile",
-                                  "docker-compose.yml", ".dockerignore", "docker"])
+                                  "docker-compose.yml", ".dockerignore", "docker", "deploy"])
 def test_dockerignore_keeps_what_the_images_and_the_suite_read(path):
     patterns = [line.strip() for line in (ROOT / ".dockerignore").read_text().splitlines()
                 if line.strip() and not line.startswith("#")]
