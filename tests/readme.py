@@ -12,7 +12,7 @@ README = ROOT / "README.md"
 
 #: a repository path in the text: a top folder of the repository, then a file or folder
 REPO_PATH = re.compile(r"(?<![\w/.$<{-])((?:examples|models|docs|openapi|services|tests|validation|"
-                       r"api|cli|workers|scripts|docker|benchmarks|\.ci)/[\w./-]*[\w/])")
+                       r"api|cli|workers|scripts|docker|deploy|benchmarks|\.ci)/[\w./-]*[\w/])")
 #: a relative link or image of the Markdown: ``[text](target)``
 LINK = re.compile(r"\]\(([^)#\s]+)(?:#[^)]*)?\)")
 #: the flags whose value is a file or folder the command writes (not one that must exist)

@@ -28,6 +28,7 @@ from services.platform.settings import QUEUES, Settings
 
 ROOT = Path(__file__).resolve().parents[2]
 CHART = ROOT / "deploy" / "helm" / "demisurv"
+VALUES = yaml.safe_load((CHART / "values.yaml").read_text())
 PRODUCTION = yaml.safe_load((CHART / "values-production.yaml").read_text())
 COMPOSE = yaml.safe_load((ROOT / "docker-compose.yml").read_text())["services"]
 KEDA_SCHEMA = json.loads((ROOT / "tests" / "unit" / "data" / "keda-v1alpha1.schema.json").read_text())
@@ -279,6 +280,9 @@ def test_the_gateways_readiness_is_the_compose_healthcheck_and_liveness_healthz(
     assert ready["initialDelaySeconds"] == seconds(check["start_period"])
     service = one(default, "Service", "demo-demisurv-gateway")
     assert service["spec"]["ports"][0]["port"] == port
+    # a request held by `Prefer: wait` (up to max_wait_s) finishes before the pod is killed
+    pod = one(default, "Deployment", "demo-demisurv-gateway")["spec"]["template"]["spec"]
+    assert pod["terminationGracePeriodSeconds"] > Settings.model_fields["max_wait_s"].default
 
 
 @pytest.mark.parametrize("values", ["default", "production"])
@@ -303,7 +307,7 @@ def test_every_pod_runs_as_compose_does_non_root_read_only_with_a_writable_tmp(r
 # --- limits: time, memory, the termination grace ---------------------------------------------
 
 def test_the_charts_time_and_memory_defaults_are_the_settings_defaults():
-    values = yaml.safe_load((CHART / "values.yaml").read_text())["config"]
+    values = VALUES["config"]
     fields = Settings.model_fields
     for value, field in [("analysisTimeLimitS", "analysis_time_limit_s"),
                          ("evaluationTimeLimitS", "evaluation_time_limit_s"),
@@ -351,8 +355,9 @@ def test_a_workers_memory_limit_holds_every_task_process_at_its_address_space_ca
     cap_mb = int(env_of(c)["DEMISURV_WORKER_MEMORY_LIMIT_MB"])
     limit = c["resources"]["limits"]["memory"]
     assert limit.endswith("Mi")
-    # and the probe's process (512 MiB) and the memory-backed /tmp (1024 MiB)
-    assert int(limit.removesuffix("Mi")) == processes * cap_mb + 512 + 1024
+    # and the probe's process and the memory-backed /tmp
+    extra = VALUES["workerProbe"]["memoryMb"] + VALUES["tmpVolume"]["sizeLimitMb"]
+    assert int(limit.removesuffix("Mi")) == processes * cap_mb + extra
     assert c["resources"]["limits"]["cpu"] == str(concurrency + 1)
     assert c["resources"]["requests"]["cpu"] in (str(concurrency), "500m")
 
@@ -360,7 +365,8 @@ def test_a_workers_memory_limit_holds_every_task_process_at_its_address_space_ca
 def test_a_lower_address_space_cap_lowers_the_memory_limit(chart):
     c = container(render(chart, {"config": {"workerMemoryLimitMb": 1024}}), "Deployment",
                   "demo-demisurv-worker-survivability")
-    assert c["resources"]["limits"]["memory"] == f"{3 * 1024 + 512 + 1024}Mi"
+    extra = VALUES["workerProbe"]["memoryMb"] + VALUES["tmpVolume"]["sizeLimitMb"]
+    assert c["resources"]["limits"]["memory"] == f"{3 * 1024 + extra}Mi"
 
 
 # --- the migration, the secrets, the budgets -------------------------------------------------

@@ -75,15 +75,19 @@ secrets:
 
 gateway:
   replicas: 1
+  # a request with `Prefer: wait` is held up to DEMISURV_MAX_WAIT_S (settings.py: 60 s); on
+  # SIGTERM the gateway stops accepting and finishes the requests it holds
+  terminationGracePeriodSeconds: 75
   # the compose stack's api command
   args: ["demisurv", "api", "--host", "0.0.0.0", "--port", "8000"]
   port: 8000
   service:
     type: ClusterIP
     port: 8000
-  # no limit of the gateway's own: a request's work runs on the workers
+  # no limit of the gateway's own: a request's work runs on the workers (one gateway process
+  # idle: 110 MB resident, measured 2026-12-24)
   resources:
-    requests: {cpu: 250m, memory: 512Mi}
+    requests: {cpu: 250m, memory: 256Mi}
     limits: {cpu: "1", memory: 1Gi}
   # readiness: compose's healthcheck (/readyz every 5 s, 5 s timeout, 5 retries, 10 s start
   # period); liveness: /healthz, which answers while the process serves
@@ -111,9 +115,11 @@ workers:
     replicas: 1
     # processes per pod (compose: 2); more than 1 runs Celery's prefork pool
     concurrency: 2
-    # cpu: one core per task process; memory: the limit is computed (config.workerMemoryLimitMb)
+    # cpu: one core per task process; memory: a worker of concurrency 2 idle after its warm-up
+    # holds about 1.1 GB resident (main 460 MB, each child 330 MB, shared pages counted in
+    # each; measured 2026-12-24); its limit is computed (config.workerMemoryLimitMb)
     resources:
-      requests: {cpu: "2", memory: 1Gi}
+      requests: {cpu: "2", memory: 1536Mi}
     autoscaling:
       # KEDA ScaledObject on the queue's Redis list (its waiting tasks); needs KEDA installed
       keda:
@@ -141,7 +147,7 @@ workers:
     replicas: 1
     concurrency: 2
     resources:
-      requests: {cpu: "2", memory: 1Gi}
+      requests: {cpu: "2", memory: 1536Mi}
     autoscaling:
       keda:
         enabled: false
@@ -164,8 +170,9 @@ workers:
   orchestrator:
     replicas: 1
     concurrency: 1
+    # a solo worker idle: about 460 MB resident
     resources:
-      requests: {cpu: 500m, memory: 1Gi}
+      requests: {cpu: 500m, memory: 768Mi}
     nodeSelector: {}
     tolerations: []
     affinity: {}
@@ -181,8 +188,9 @@ workerProbe:
   timeoutSeconds: 10
   failureThreshold: 5
   livenessPeriodSeconds: 60
-  # memory of the probe's process (a Python importing Celery), inside the pod's limit
-  memoryMb: 512
+  # memory of the probe's process inside the pod's limit (a Python importing Celery: 80 MB
+  # resident at most, measured)
+  memoryMb: 256
 
 # The migration (compose's migrate service): `demisurv migrate`, then the admin key if one is
 # set. A hook: before install and upgrade with your own database; with the bundled PostgreSQL,

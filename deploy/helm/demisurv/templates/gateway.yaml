@@ -22,6 +22,7 @@ spec:
         {{- include "demisurv.selectorLabels" (list . "gateway") | nindent 8 }}
     spec:
       {{- include "demisurv.podCommon" . | nindent 6 }}
+      terminationGracePeriodSeconds: {{ $g.terminationGracePeriodSeconds }}
       containers:
         - name: gateway
           {{- include "demisurv.containerCommon" . | nindent 10 }}
