@@ -45,6 +45,7 @@ nav:
       - Parametric studies: howto/study.md
       - Exploring a front in the browser: howto/explorer.md
       - Deploying the stack: howto/deploy.md
+      - Deploying on Kubernetes: howto/kubernetes.md
       - API keys and quotas: howto/keys-and-quotas.md
       - Adding a job kind: howto/job-kinds.md
   - Models:

@@ -513,3 +513,39 @@ def test_the_schema_refuses(chart, values, expected):
         "url-with-bundled", "existing-secret-and-key", "keda-without-address"])
 def test_the_templates_refuse(chart, values, expected):
     refused(chart, values, expected)
+
+
+# --- the documentation's commands ------------------------------------------------------------
+
+PAGE = (ROOT / "docs" / "howto" / "kubernetes.md").read_text()
+
+
+def page_commands() -> list[str]:
+    blocks = re.findall(r"^```\n(.*?)^```", PAGE, re.M | re.S)
+    return [line.strip() for block in blocks for line in block.replace("\\\n", " ").splitlines()]
+
+
+def test_the_pages_install_command_sets_only_values_the_chart_has_and_renders(chart):
+    (install,) = [c for c in page_commands() if c.startswith("helm install demo ")]
+    sets = dict(re.findall(r"--set ([\w.]+)=(\S+)", install))
+    assert set(sets) == {"image.repository", "image.tag", "secrets.adminKey"}
+    values: dict = {}
+    for key, value in sets.items():
+        *parents, leaf = key.split(".")
+        node, defaults = values, VALUES
+        for part in parents:
+            node, defaults = node.setdefault(part, {}), defaults[part]
+        assert leaf in defaults, key
+        node[leaf] = "x" * 32 if value.startswith('"$(') else value
+    manifests = render(chart, values)
+    assert one(manifests, "Secret", "demo-demisurv-secrets")["stringData"] == {"admin-key": "x" * 32}
+
+
+def test_the_pages_secrets_are_the_ones_the_production_values_name():
+    creates = [c for c in page_commands() if c.startswith("kubectl -n science create secret generic")]
+    secrets = {c.split()[6]: set(re.findall(r"--from-literal=([\w-]+)=", c)) for c in creates}
+    keys = PRODUCTION["keda"]["redis"]["passwordSecret"]
+    assert secrets == {PRODUCTION["secrets"]["existingSecret"]: set(VALUES["secrets"]["keys"].values()),
+                       keys["name"]: {keys["key"]}}
+    (install,) = [c for c in page_commands() if c.startswith("helm install demisurv ")]
+    assert install.endswith("-f deploy/helm/demisurv/values-production.yaml")
