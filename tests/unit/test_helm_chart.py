@@ -479,6 +479,24 @@ def test_keda_and_a_cpu_hpa_on_one_deployment_are_refused_by_the_templates_too(t
 
 # --- values refused ---------------------------------------------------------------------------
 
+def test_the_values_schema_is_a_draft_7_schema_closed_at_every_level_of_the_charts_own_values():
+    schema = json.loads((CHART / "values.schema.json").read_text())
+    jsonschema.Draft7Validator.check_schema(schema)
+    open_objects, closed = [], []
+
+    def walk(node, path):
+        if isinstance(node, dict):
+            if node.get("type") == "object" and "properties" in node and path.split(".")[1:2] not in (
+                    ["postgresql"], ["redis"], ["podSecurityContext"], ["securityContext"]):
+                (closed if node.get("additionalProperties") is False else open_objects).append(path)
+            for key, value in node.items():
+                walk(value, f"{path}.{key}" if key not in ("properties", "definitions") else path)
+    walk(schema, "$")
+    # the subcharts' values are theirs; the security contexts take any of Kubernetes' fields
+    assert open_objects == [], open_objects
+    assert len(closed) > 20  # the walk reaches them (image, config, gateway, each worker, ...)
+
+
 @pytest.mark.parametrize(("values", "expected"), [
     ({"workers": {"demise": {"autoscaling": {"keda": {"minReplicaCount": 0}}}}},
      "/workers/demise/autoscaling/keda/minReplicaCount"),

@@ -1,4 +1,3 @@
-{{- include "demisurv.checks" . -}}
 {{- if not .Values.secrets.existingSecret }}
 {{- if or .Values.secrets.databaseUrl .Values.secrets.brokerUrl .Values.secrets.adminKey }}
 # The URLs and the admin key given as values. A hook resource, made before the migration Job
