@@ -527,8 +527,16 @@ def test_the_schema_refuses(chart, values, expected):
     ({"redis": {"enabled": False}, "secrets": {"brokerUrl": "redis://r:6379/0"},
       "workers": {"survivability": {"autoscaling": {"keda": {"enabled": True}}}}},
      "workers.survivability.autoscaling.keda needs keda.redis.address"),
+    ({"workers": {"demise": {"replicas": 3, "autoscaling": {"hpa": {"enabled": True}}}}},
+     "workers.demise.replicas is not used with an autoscaler"),
+    ({"keda": {"redis": {"address": "r.internal:6379"}}}, "keda.redis is for your own Redis"),
+    ({"redis": {"enabled": False}, "secrets": {"brokerUrl": "redis://r:6379/0"},
+      "keda": {"redis": {"address": "r.internal:6379"}}}, "keda.redis is read by the ScaledObjects only"),
+    ({**PRODUCTION, "keda": {"redis": {**PRODUCTION["keda"]["redis"], "passwordSecret": {"name": "s", "key": ""}}}},
+     "keda.redis.passwordSecret needs both name and key"),
 ], ids=["visibility-timeout", "existing-secret-with-bundled", "no-database", "no-broker",
-        "url-with-bundled", "existing-secret-and-key", "keda-without-address"])
+        "url-with-bundled", "existing-secret-and-key", "keda-without-address", "replicas-with-autoscaler",
+        "keda-redis-with-bundled", "keda-redis-without-keda", "half-a-password-secret"])
 def test_the_templates_refuse(chart, values, expected):
     refused(chart, values, expected)
 

@@ -112,6 +112,7 @@ gateway:
 # the demise and survivability workers run the models and autoscale.
 workers:
   demise:
+    # without an autoscaler; with one, its minimum is the floor (and this must stay 1)
     replicas: 1
     # processes per pod (compose: 2); more than 1 runs Celery's prefork pool
     concurrency: 2

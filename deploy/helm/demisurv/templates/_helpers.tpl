@@ -95,9 +95,23 @@ app.kubernetes.io/component: {{ index . 1 }}
 {{- if and $scaling.keda.enabled $scaling.hpa.enabled -}}
 {{- fail (printf "workers.%s.autoscaling: keda and hpa are both enabled; one autoscaler per Deployment (two would fight over its replicas)" $queue) -}}
 {{- end -}}
+{{- if and (or $scaling.keda.enabled $scaling.hpa.enabled) (ne (int (index $.Values.workers $queue).replicas) 1) -}}
+{{- fail (printf "workers.%s.replicas is not used with an autoscaler (its minReplicaCount or minReplicas is the floor): leave it at 1" $queue) -}}
+{{- end -}}
 {{- if and $scaling.keda.enabled (not $.Values.redis.enabled) (not $.Values.keda.redis.address) -}}
 {{- fail (printf "workers.%s.autoscaling.keda needs keda.redis.address (host:port of your Redis, as KEDA's operator reaches it)" $queue) -}}
 {{- end -}}
+{{- end -}}
+{{- $k := .Values.keda.redis -}}
+{{- $kedaSet := or $k.address $k.passwordSecret.name $k.passwordSecret.key $k.enableTLS (ne (int $k.databaseIndex) 0) -}}
+{{- if and $kedaSet .Values.redis.enabled -}}
+{{- fail "keda.redis is for your own Redis: with the bundled one (redis.enabled) KEDA reads its master service and Secret, so leave keda.redis at its defaults" -}}
+{{- end -}}
+{{- if and $kedaSet (not .Values.workers.demise.autoscaling.keda.enabled) (not .Values.workers.survivability.autoscaling.keda.enabled) -}}
+{{- fail "keda.redis is read by the ScaledObjects only: enable workers.demise.autoscaling.keda or workers.survivability.autoscaling.keda, or leave keda.redis at its defaults" -}}
+{{- end -}}
+{{- if ne (not $k.passwordSecret.name) (not $k.passwordSecret.key) -}}
+{{- fail "keda.redis.passwordSecret needs both name and key (or neither, for a Redis without a password)" -}}
 {{- end -}}
 {{- end -}}
 
