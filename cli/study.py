@@ -29,16 +29,19 @@ def cmd_study(args: argparse.Namespace) -> int:
 
 def _study_local(args: argparse.Namespace) -> int:
     from cli.sources import materials, population
+    from services.job_checks import check_optimisation
     from services.optimisation.study.local import run_study_local
     from services.optimisation.study.plots import PLOTS, study_figure
     from services.optimisation.study.schema import StudyRequest, check_cells, expand, study_axes
     from services.optimisation.study.summary import fronts_zip, summary_csv
     from services.platform.settings import get_settings
 
+    settings = get_settings()
     request = validate(StudyRequest, read_json(args.file))
-    cells = expand(request, get_settings().max_study_cells)
+    cells = expand(request, settings.max_study_cells)
     table = materials()
-    check_cells(cells, table)
+    # each cell checked as the gateway checks a study's (as a standalone optimisation)
+    check_cells(cells, table, lambda cell, table: check_optimisation(settings, cell, table))
     out = claim_folder(args.out, args.force, STUDY_FILES)
     rows, fronts = run_study_local(cells, table, args.processes or os.cpu_count() or 1,
                                    population(), progress.cells)

@@ -168,6 +168,7 @@ def study(processes: int) -> tuple[dict[str, bytes], list[str]]:
     """``demisurv study examples/studies/reference-study.json --local``'s plots, the cells'
     optimiser at :data:`STUDY_OPTIMISER`."""
     from cli.sources import materials, population
+    from services.job_checks import check_optimisation
     from services.optimisation.study.local import run_study_local
     from services.optimisation.study.plots import PLOTS, study_figure
     from services.optimisation.study.schema import StudyRequest, check_cells, expand, study_axes
@@ -176,9 +177,10 @@ def study(processes: int) -> tuple[dict[str, bytes], list[str]]:
     document = json.loads((EXAMPLES / "studies" / "reference-study.json").read_text())
     document["base"]["optimiser"].update(STUDY_OPTIMISER)
     request = StudyRequest.model_validate(document)
-    cells = expand(request, get_settings().max_study_cells)
+    settings = get_settings()
+    cells = expand(request, settings.max_study_cells)
     table = materials()
-    check_cells(cells, table)
+    check_cells(cells, table, lambda cell, table: check_optimisation(settings, cell, table))
     started = time.perf_counter()
     def progress(done: int, count: int, generation: int, _generations: int) -> None:
         if generation == 1:  # a cell's first generation: say which, and when

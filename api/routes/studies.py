@@ -16,7 +16,7 @@ from api.jobs_http import (CursorQuery, IdempotencyHeader, LimitQuery, PreferHea
                            json_or_csv, page_links, requested_wait, resource_response,
                            within_quota)
 from api.problems import JOB_PROBLEM_RESPONSES
-from services.job_checks import check_scenario
+from services.job_checks import check_optimisation
 from services.job_costs import optimisation_cost, study_cost
 from services.optimisation.job_input import KIND_OPTIMISATION
 from services.optimisation.study import jobs as study_jobs
@@ -101,7 +101,7 @@ def _submit(settings: Settings, celery: Celery, owner: str, body: StudyRequest,
     """Create the study and its cells (the key's queue quota counts every cell, its budget
     every cell's estimate), send the released cells; with an Idempotency-Key seen before, the
     study it created: (id, True)."""
-    request_input = body.model_dump(mode="json")
+    request_input = body.model_dump(mode="json", by_alias=True)
     digest = request_hash(router.prefix, request_input) if idempotency_key else None
     step, args = first_task(KIND_OPTIMISATION)
     with session_scope(settings) as session:
@@ -152,8 +152,9 @@ async def _respond(settings: Settings, study_id: str, wait_s: float, created: bo
 
 
 @router.post("", status_code=202, response_model=StudyResource,
-             summary="Start a parametric study: one optimisation per cell of the axes' "
-                     "cartesian product (or of an explicit list of cells)",
+             summary="Start a parametric study: one optimisation (of a tank scenario or a "
+                     "spacecraft optimisation input) per cell of the axes' cartesian product "
+                     "(or of an explicit list of cells)",
              responses={**JOB_PROBLEM_RESPONSES,
                         200: {"description": "done within Prefer: wait"}})
 async def post_study(body: StudyRequest, settings: SettingsDep, celery: CeleryDep,
@@ -161,15 +162,16 @@ async def post_study(body: StudyRequest, settings: SettingsDep, celery: CeleryDe
                      idempotency_key: IdempotencyHeader = None) -> Response:
     cells = expand(body, settings.max_study_cells)
     for cell in cells:
-        within_quota(settings, "evaluations", evaluations(cell.scenario),
+        within_quota(settings, "evaluations", evaluations(cell.request),
                      f"cell {cell.index}'s population x generations")
-    def check(scenario, table) -> None:
-        check_scenario(settings, scenario, table)
+
+    def check(request, table) -> None:  # as POST /v1/optimisations checks it alone
+        check_optimisation(settings, request, table)
 
     await check_against_materials(settings, lambda cells, table: check_cells(cells, table, check),
                                   cells, principal)
     # each cell is an optimisation; the study, one request, answers to the per-job budget
-    costs = [optimisation_cost(cell.scenario, unit_costs()) for cell in cells]
+    costs = [optimisation_cost(cell.request, unit_costs()) for cell in cells]
     check_job(settings, study_cost(costs))
     study_id, replayed = await run_in_threadpool(_submit, settings, celery, principal.key_id,
                                                  body, cells, costs, idempotency_key)
@@ -222,8 +224,9 @@ class StudySummaryRow(BaseModel):
 
 @router.get("/{study_id}/summary",
             summary="Per cell: the front's objective ranges, demisability gap, composition, "
-                    "mass ratios, designs below 15 J, hypervolume (JSON, or CSV with Accept: "
-                    "text/csv)",
+                    "mass ratios, designs below 15 J, hypervolume; a spacecraft input's cells: "
+                    "the ranges of E_c, PNP, LMF, demisability index, harmful fragments and "
+                    "mass, the composition by variable (JSON, or CSV with Accept: text/csv)",
             responses={**NOT_DONE, **json_or_csv(list[StudySummaryRow])})
 def get_summary(study_id: str, session: SessionDep, principal: PrincipalDep,
                 accept: Annotated[str | None, Header()] = None) -> Response:

@@ -7,7 +7,9 @@
   front (ideal -> (1, 1), nadir -> (0, 0)), reference point at the nadir minus 10 % of the range,
   i.e. (-0.1, -0.1): a front reaching the ideal point alone scores 1.1^2 = 1.21;
 * :func:`hypervolume_ratio` -- the optimiser's quality, a front's normalised hypervolume as a
-  fraction of the reference front's (MODELS 7, third bullet).
+  fraction of the reference front's (MODELS 7, third bullet);
+* :func:`unit_hypervolume` -- the share of the unit square or cube that points in it dominate
+  against the origin (a spacecraft optimisation's two or three objective scores).
 
 Points are pairs ``(f1, f2)`` (in the tank problem: LMF, PNP). "a dominates b" (maximisation):
 ``a >= b`` in both objectives and ``a != b``. Equal points do not dominate each other, so
@@ -105,3 +107,27 @@ def hypervolume_ratio(points: Sequence[Sequence[float]], reference_front: Sequen
     if hv_ref <= 0.0:
         raise ValueError("the reference front has zero hypervolume")
     return normalised_hypervolume(points, ideal, nadir) / hv_ref
+
+
+def _unit_area(points: Sequence[Sequence[float]]) -> float:
+    """Area dominated by maximised 2-D points in [0, 1]^2 against the origin."""
+    area, best_y = 0.0, 0.0
+    for x, y in sorted(((p[0], p[1]) for p in points), reverse=True):
+        if y > best_y:  # x decreasing: each point adds its strip above best_y
+            area += x * (y - best_y)
+            best_y = y
+    return area
+
+
+def unit_hypervolume(points: Sequence[Sequence[float]]) -> float:
+    """Share of the unit square (two objectives) or cube (three) that maximised points in it
+    dominate against the origin: exact, three objectives by slabs along the third."""
+    points = [tuple(float(x) for x in p) for p in points]
+    if not points:
+        return 0.0
+    if len(points[0]) == 2:
+        return _unit_area(points)
+    volume, levels = 0.0, sorted({p[2] for p in points}, reverse=True)
+    for z, below in zip(levels, [*levels[1:], 0.0]):  # the slab (below, z]: points reaching z
+        volume += (z - below) * _unit_area([p for p in points if p[2] >= z])
+    return volume

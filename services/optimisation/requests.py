@@ -14,7 +14,7 @@ from services.optimisation.spacecraft_design.schema import SpacecraftOptimisatio
 from services.platform.errors import register_union_tags
 
 TANK, SPACECRAFT = "tank_scenario", "spacecraft_optimisation"
-register_union_tags(TANK, SPACECRAFT)
+register_union_tags(TANK, SPACECRAFT, nested=True)  # no field has these names
 
 
 def is_spacecraft(body) -> bool:

@@ -36,12 +36,15 @@ def format_error(loc: Iterable[str | int], message: str) -> str:
 
 
 #: Tags of discriminated unions: pydantic puts the chosen member's tag in an error's path
-#: (``("mission_sizing", "altitude_km")``); the user's document has no such field.
+#: (``("mission_sizing", "altitude_km")``); the user's document has no such field. A tag is
+#: dropped at the path's start; one registered ``nested`` (a name no field has) wherever it is
+#: (a union inside a request: a study's ``base``).
 _UNION_TAGS: set[str] = set()
+_NESTED_TAGS: set[str] = set()
 
 
-def register_union_tags(*tags: str) -> None:
-    _UNION_TAGS.update(tags)
+def register_union_tags(*tags: str, nested: bool = False) -> None:
+    (_NESTED_TAGS if nested else _UNION_TAGS).update(tags)
 
 
 def pydantic_errors(exc) -> list[tuple[tuple, str]]:
@@ -52,6 +55,7 @@ def pydantic_errors(exc) -> list[tuple[tuple, str]]:
         loc = tuple(err.get("loc", ()))
         if loc and loc[0] == "body":
             loc = loc[1:]
+        loc = tuple(part for part in loc if part not in _NESTED_TAGS)
         if loc and loc[0] in _UNION_TAGS:
             loc = loc[1:]
         out.append((loc, err.get("msg", "invalid")))

@@ -21,7 +21,7 @@ import numpy as np
 
 from deap import base, tools
 
-from services.optimisation import optimiser
+from services.optimisation import optimiser, quality
 from services.optimisation.optimiser import Bounds, OptimiserSettings, Step, job_random
 
 #: Das-Dennis divisions of NSGA-III's reference points for three objectives (91 points)
@@ -124,25 +124,7 @@ class Search:
         return [ind.index for ind in chosen]
 
 
-def _area(points: list[tuple[float, float]]) -> float:
-    """Area dominated by maximised 2-D points in [0, 1]^2 against the origin."""
-    area, best_y = 0.0, 0.0
-    for x, y in sorted(points, reverse=True):  # x decreasing: each adds its strip above best_y
-        if y > best_y:
-            area += x * (y - best_y)
-            best_y = y
-    return area
-
-
 def hypervolume(fitness: Sequence[Sequence]) -> float:
     """Hypervolume of the feasible objective vectors (maximised, in [0, 1]) against the origin:
-    a share of the unit square or cube (exact; three objectives by slices along the third)."""
-    points = [tuple(float(x) for x in f[:-1]) for f in fitness if f[-1] == 0.0]
-    if not points:
-        return 0.0
-    if len(points[0]) == 2:
-        return _area(points)
-    volume, levels = 0.0, sorted({p[2] for p in points}, reverse=True)
-    for z, below in zip(levels, [*levels[1:], 0.0]):  # the slab (below, z]: points reaching z
-        volume += (z - below) * _area([(p[0], p[1]) for p in points if p[2] >= z])
-    return volume
+    a share of the unit square or cube (:func:`..quality.unit_hypervolume`)."""
+    return quality.unit_hypervolume([f[:-1] for f in fitness if f[-1] == 0.0])

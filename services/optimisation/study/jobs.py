@@ -11,9 +11,13 @@ failed or were cancelled on their own). So a study of any size takes at most ``r
 turns in the queues, and another user's optimisation keeps at least ``1 / (running_cells +
 1)`` of the workers while it runs.
 
-The design cache is shared as for any job: cells whose scenarios differ only in what does not
-change a design's evaluation (``design_space``, ``optimiser``, ``objectives``: the maximum tank
-count of the reference study) look each other's designs up (scenario_key).
+Each cell's job stores its input as a standalone optimisation of the base's kind does
+(:func:`~services.optimisation.job_input.optimisation_input`: a tank scenario or a spacecraft
+optimisation input), so the engine runs it as one. The design cache is shared as for any job:
+cells whose inputs differ only in what does not change a design's evaluation (a tank
+scenario's ``design_space``, ``optimiser``, ``objectives``: the maximum tank count of the
+reference study; a spacecraft input's ``optimiser`` and ``resolution``) look each other's
+designs up (their problems' scenario keys).
 """
 
 from __future__ import annotations
@@ -23,7 +27,8 @@ from typing import Any
 from sqlalchemy import Connection, func, insert, select, update
 from sqlalchemy.orm import Session
 
-from services.optimisation.job_input import KIND_OPTIMISATION, job_input
+from services.optimisation.job_input import (KIND_OPTIMISATION, optimisation_input,
+                                             optimisation_request)
 from services.optimisation.study.schema import Cell, study_axes
 from services.optimisation.study.summary import cell_summary
 from services.platform import dispatch
@@ -50,7 +55,7 @@ def create_study(connection: Connection, request_input: dict, cells: list[Cell],
         "cancel_requested": False, "created_at": now, "updated_at": now})
     connection.execute(insert(_jobs), [{
         "id": new_id(), "kind": KIND_OPTIMISATION, "status": "queued",
-        "input": job_input(c.scenario.model_dump(mode="json")), "attempts": 0,
+        "input": optimisation_input(c.request), "attempts": 0,
         "cancel_requested": False, "created_at": now, "updated_at": now, "owner": owner,
         "study_id": study_id, "study_cell": c.index, "cost_s": cost}
         for c, cost in zip(cells, costs_s or [0.0] * len(cells), strict=True)])
@@ -214,6 +219,6 @@ def study_results(session: Session, study: Study) -> tuple[list[dict], list[list
     for r in cell_jobs(session, study.id, with_results=True):
         front = r.result["front"] if r.status == "completed" else None
         rows.append(cell_summary(r.study_cell, study.cells[r.study_cell], r.id, r.status, front,
-                                 r.input["scenario"]["design_space"]))
+                                 optimisation_request(r.input)))
         fronts.append(front)
     return rows, fronts, study_axes(study.cells)

@@ -5,10 +5,14 @@ summary rows (:mod:`.study_summary`), as PNG or SVG:
   class, a panel per value of the other axes (the paper's Fig. 19 style);
 * ``lmf_gap`` -- the demisability gap (LMF range on the front) against the maximum tank count,
   one line per spacecraft class, a panel per value of the other axes (Fig. 20 style);
-* ``composition`` -- each cell's front by material, shape and tank count (stacked shares).
+* ``composition`` -- each cell's front by material, shape and tank count (stacked shares); a
+  spacecraft optimisation input's by each categorical or quantity variable (a panel per path).
 
-A study without those axes plots against its own: the x axis is the preferred path when the
-study varies it, else its first axis; the lines its next; the panels the rest. Non-numeric axis
+A spacecraft optimisation input's study has the same measures (:mod:`.summary`: its front's
+PNP and LMF ranges, objectives or not) and prefers the same fields at their paths in it
+(``document.mission.lifetime_years``, ``document.spacecraft.mass_kg``). A study without those
+axes plots against its own: the x axis is the preferred path when the study varies it, else
+its first axis; the lines its next; the panels the rest. Non-numeric axis
 values are placed in the order given; integer values (tank counts) are ticked as integers; a
 measure equal in every cell (a gap of 1.0 everywhere) is said in words under the panels.
 Matplotlib's object-oriented API only.
@@ -24,16 +28,25 @@ from typing import Any
 from matplotlib.figure import Figure
 
 from services.optimisation.plots import MATERIAL_COLOURS, TANK_COLOURS, padded_range, render
+from services.optimisation.study.summary import count_groups
 
+#: the preferred axes' paths in a tank scenario, and in a spacecraft optimisation input
 LIFETIME, MASS, MAX_TANKS = ("mission.lifetime_years", "spacecraft.mass_kg",
                              "design_space.tanks.max")
+SPACECRAFT_LIFETIME, SPACECRAFT_MASS = ("document.mission.lifetime_years",
+                                        "document.spacecraft.mass_kg")
 PLOTS = {
-    "min_pnp": ("min_pnp", "minimum PNP on the front", LIFETIME, MASS),
-    "lmf_gap": ("lmf_gap", "demisability gap (LMF range on the front)", MAX_TANKS, MASS),
+    "min_pnp": ("min_pnp", "minimum PNP on the front", (LIFETIME, SPACECRAFT_LIFETIME),
+                (MASS, SPACECRAFT_MASS)),
+    "lmf_gap": ("lmf_gap", "demisability gap (LMF range on the front)", (MAX_TANKS,),
+                (MASS, SPACECRAFT_MASS)),
     "composition": None,
 }
 LABELS = {LIFETIME: "mission lifetime (years)", MASS: "spacecraft mass (kg)",
-          MAX_TANKS: "maximum tank count"}
+          MAX_TANKS: "maximum tank count", SPACECRAFT_LIFETIME: "mission lifetime (years)",
+          SPACECRAFT_MASS: "spacecraft mass (kg)"}
+#: a tank scenario's count groups, by title (a spacecraft input's are titled by their paths)
+GROUP_TITLES = {"materials": "material", "shapes": "shape", "tanks": "tank count"}
 SHAPE_COLOURS = {"sphere": "#8172b3", "cylinder": "#ccb974"}
 _EXTRA = ["#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#bcbd22", "#7f7f7f"]
 
@@ -56,11 +69,14 @@ def _text(value: Any) -> str:
     return value if isinstance(value, str) else json.dumps(value)
 
 
-def _roles(axes: Sequence[str], x: str, line: str) -> tuple[str | None, str | None, list[str]]:
+def _roles(axes: Sequence[str], x: Sequence[str], line: Sequence[str]
+           ) -> tuple[str | None, str | None, list[str]]:
+    """The x axis (the first of the preferred ``x`` the study varies, else its first axis),
+    the lines' (likewise from ``line``) and the panels' (the rest)."""
     axes = list(axes)
-    x_axis = x if x in axes else (axes[0] if axes else None)
+    x_axis = next((a for a in x if a in axes), axes[0] if axes else None)
     rest = [a for a in axes if a != x_axis]
-    line_axis = line if line in rest else (rest[0] if rest else None)
+    line_axis = next((a for a in line if a in rest), rest[0] if rest else None)
     return x_axis, line_axis, [a for a in rest if a != line_axis]
 
 
@@ -73,9 +89,9 @@ def _positions(values: list) -> tuple[dict, list | None]:
 
 
 def measure_figure(rows: Sequence[Mapping], axes: Sequence[str], measure: str, title: str,
-                   x: str, line: str) -> Figure:
-    """``measure`` of each completed cell against axis ``x``, a line per value of ``line``, a
-    panel per combination of the other axes."""
+                   x: Sequence[str], line: Sequence[str]) -> Figure:
+    """``measure`` of each completed cell against the preferred axis ``x``, a line per value
+    of the preferred ``line``, a panel per combination of the other axes (:func:`_roles`)."""
     x_axis, line_axis, panel_axes = _roles(axes, x, line)
     done = [r for r in rows if r.get(measure) is not None]
     panels: dict[tuple, list[Mapping]] = {}
@@ -129,27 +145,38 @@ def measure_figure(rows: Sequence[Mapping], axes: Sequence[str], measure: str, t
     return figure
 
 
+def _palette(group: str, keys: list[str]) -> dict[str, str]:
+    if group == "materials" or group.endswith(".material"):
+        return MATERIAL_COLOURS
+    if group == "shapes" or group.endswith(".shape"):
+        return SHAPE_COLOURS
+    return {k: TANK_COLOURS[i % len(TANK_COLOURS)] for i, k in enumerate(keys)}
+
+
 def composition_figure(rows: Sequence[Mapping], axes: Sequence[str]) -> Figure:
-    """Each completed cell's front as shares of material, shape and tank count (stacked bars,
-    a bar per cell labelled by its axis values)."""
+    """Each completed cell's front as shares of each count group (:func:`.summary
+    .count_groups`: material, shape and tank count, or a spacecraft input's categorical and
+    quantity variables), stacked bars, a bar per cell labelled by its axis values."""
     done = [r for r in rows if r.get("front_size")]
     labels = [", ".join(_text(r["cell"].get(a)) for a in axes) or str(r["index"]) for r in done]
-    figure = Figure(figsize=(max(8.0, 0.26 * len(done) + 3), 9), dpi=110, layout="constrained")
-    panels = figure.subplots(3, 1, sharex=True)
-    for ax, (field, title) in zip(panels, (("materials", "material"), ("shapes", "shape"),
-                                           ("tanks", "tank count"))):
-        keys = list(dict.fromkeys(k for r in done for k in r[field]))
-        palette = (MATERIAL_COLOURS if field == "materials" else
-                   SHAPE_COLOURS if field == "shapes" else
-                   {k: TANK_COLOURS[i % len(TANK_COLOURS)] for i, k in enumerate(keys)})
+    counts = [count_groups(r) for r in done]
+    groups = list(dict.fromkeys(g for c in counts for g in c)) or [None]
+    figure = Figure(figsize=(max(8.0, 0.26 * len(done) + 3), 3 * len(groups)), dpi=110,
+                    layout="constrained")
+    panels = figure.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, group in zip(panels, groups):
+        keys = list(dict.fromkeys(k for c in counts for k in c.get(group, ())))
+        palette = _palette(group or "", keys)
         extra = iter(_EXTRA * 4)
         bottom = [0.0] * len(done)
         for key in keys:
-            shares = [r[field].get(key, 0) / r["front_size"] for r in done]
+            shares = [c.get(group, {}).get(key, 0) / r["front_size"] for r, c in zip(done, counts)]
             ax.bar(range(len(done)), shares, bottom=bottom, label=key,
                    color=palette.get(key) or next(extra), width=0.85)
             bottom = [b + s for b, s in zip(bottom, shares)]
-        ax.set_ylabel(f"share by {title}")
+        # a variable's path is long: smaller type
+        ax.set_ylabel(f"share by {GROUP_TITLES.get(group, group)}" if group else "share",
+                      **({} if group in GROUP_TITLES else {"fontsize": 7}))
         ax.set_ylim(0, 1)
         if keys:
             ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
@@ -158,5 +185,8 @@ def composition_figure(rows: Sequence[Mapping], axes: Sequence[str]) -> Figure:
     if not done:
         panels[0].text(0.5, 0.5, "no completed cell", transform=panels[0].transAxes,
                        ha="center", va="center", color="0.4")
+    elif groups == [None]:
+        panels[0].text(0.5, 0.5, "no categorical or quantity variable to count",
+                       transform=panels[0].transAxes, ha="center", va="center", color="0.4")
     figure.suptitle("composition of each cell's front")
     return figure

@@ -7,6 +7,7 @@ import pytest
 
 from models.materials import material_table
 from services.optimisation.scenario import Scenario
+from services.optimisation.scenario_checks import check_scenario
 from services.optimisation.study.schema import (StudyRequest, check_cells, expand, path_error,
                                          study_axes)
 from services.optimisation.study.jobs import (cancel_study, cell_jobs, create_study, release,
@@ -36,7 +37,7 @@ def test_the_reference_study_has_the_48_scenarios_of_examples_optimisation_as_it
         name = (f"sc{values['spacecraft.mass_kg']}_{values['mission.lifetime_years']}y_"
                 f"{values['design_space.tanks.max']}tanks.json")
         example = json.loads((ROOT / "examples/optimisation" / name).read_text())
-        assert cell.scenario == Scenario.model_validate(example), name
+        assert cell.request == Scenario.model_validate(example), name
     names = {p.name for p in (ROOT / "examples/optimisation").glob("sc*.json")}
     assert len(names) == 48  # and every example file is a cell (48 distinct cells, 48 files)
 
@@ -48,7 +49,7 @@ def test_axes_expand_to_their_cartesian_product_last_axis_fastest():
     assert [c.values for c in cells] == [
         {"spacecraft.mass_kg": m, "mission.lifetime_years": y}
         for m in (500, 1000) for y in (3, 5, 7)]
-    assert [(c.scenario.spacecraft.mass_kg, c.scenario.mission.lifetime_years)
+    assert [(c.request.spacecraft.mass_kg, c.request.mission.lifetime_years)
             for c in cells] == [(m, y) for m in (500, 1000) for y in (3, 5, 7)]
 
 
@@ -57,8 +58,8 @@ def test_explicit_cells_set_only_their_own_fields_over_the_base():
         "base": {"mission": {"lifetime_years": 4}},
         "cells": [{"spacecraft.mass_kg": 500}, {"design_space.tanks.max": 6}]})
     first, second = expand(request, 100)
-    assert (first.scenario.spacecraft.mass_kg, first.scenario.mission.lifetime_years) == (500, 4)
-    assert (second.scenario.design_space.tanks.max, second.scenario.spacecraft.mass_kg) == (6, 2000)
+    assert (first.request.spacecraft.mass_kg, first.request.mission.lifetime_years) == (500, 4)
+    assert (second.request.design_space.tanks.max, second.request.spacecraft.mass_kg) == (6, 2000)
     assert study_axes([c.values for c in (first, second)]) == [
         "spacecraft.mass_kg", "design_space.tanks.max"]
 
@@ -67,7 +68,7 @@ def test_explicit_cells_set_only_their_own_fields_over_the_base():
                                   "orbit", "design_space.tanks.most", "colour"])
 def test_a_path_that_names_no_scenario_field_is_refused_naming_axes_path(path):
     if path == "orbit":  # a block is a field too: its value replaces the block
-        assert path_error(path) is None
+        assert path_error(Scenario(), path) is None
         return
     request = StudyRequest.model_validate({"axes": {path: [1]}})
     with pytest.raises(InputError) as exc:
@@ -116,7 +117,7 @@ def test_a_cell_that_fails_the_scenario_checks_is_named():
         "axes": {"design_space.tanks.min": [1, 4], "design_space.tanks.max": [6]}})
     cells = expand(request, 100)
     with pytest.raises(InputError) as exc:
-        check_cells(cells, material_table())
+        check_cells(cells, material_table(), check_scenario)
     assert list(fields(exc)) == ["cells[1].design_space.tanks"]
 
 
@@ -133,10 +134,12 @@ FRONT = [
 ]
 DESIGN_SPACE = {"materials": ["Al-6061-T6", "Ti-6Al-4V", "A316"], "shapes": ["sphere", "cylinder"],
                 "tanks": {"min": 1, "max": 3}}
+#: the cells' input as a cell's job stores it (a tank scenario: its design space is counted)
+SCENARIO = {"design_space": DESIGN_SPACE}
 
 
 def test_a_cells_summary_has_the_fronts_ranges_gap_composition_and_designs_below_15_j():
-    row = cell_summary(0, {"mission.lifetime_years": 5}, "job", "completed", FRONT, DESIGN_SPACE)
+    row = cell_summary(0, {"mission.lifetime_years": 5}, "job", "completed", FRONT, SCENARIO)
     assert (row["front_size"], row["min_lmf"], row["max_lmf"]) == (3, 0.2, 1.0)
     assert row["lmf_gap"] == pytest.approx(0.8)
     assert (row["min_pnp"], row["max_pnp"]) == (0.90, 0.99)
@@ -151,13 +154,13 @@ def test_a_cells_summary_has_the_fronts_ranges_gap_composition_and_designs_below
 
 
 def test_a_cell_that_did_not_complete_has_its_status_and_no_measures():
-    row = cell_summary(1, {"optimiser.seed": 2}, "job", "cancelled", None, DESIGN_SPACE)
+    row = cell_summary(1, {"optimiser.seed": 2}, "job", "cancelled", None, SCENARIO)
     assert row["status"] == "cancelled" and row["front_size"] is None and row["materials"] == {}
 
 
 def test_the_summary_csv_has_a_line_per_cell_with_axes_measures_and_counts():
-    rows = [cell_summary(0, {"mission.lifetime_years": 5}, "a", "completed", FRONT, DESIGN_SPACE),
-            cell_summary(1, {"mission.lifetime_years": 7}, "b", "failed", None, DESIGN_SPACE)]
+    rows = [cell_summary(0, {"mission.lifetime_years": 5}, "a", "completed", FRONT, SCENARIO),
+            cell_summary(1, {"mission.lifetime_years": 7}, "b", "failed", None, SCENARIO)]
     lines = summary_csv(rows, ["mission.lifetime_years"]).splitlines()
     header = lines[0].split(",")
     assert header[:4] == ["mission.lifetime_years", "index", "job_id", "status"]
@@ -172,7 +175,7 @@ def test_every_study_plot_renders(name, fmt, magic):
     axes = ["spacecraft.mass_kg", "mission.lifetime_years", "design_space.tanks.max"]
     rows = [cell_summary(i, {"spacecraft.mass_kg": m, "mission.lifetime_years": y,
                              "design_space.tanks.max": 3}, str(i), "completed", FRONT,
-                         DESIGN_SPACE)
+                         SCENARIO)
             for i, (m, y) in enumerate([(500, 3), (500, 5), (1000, 3), (1000, 5)])]
     assert study_figure(name, rows, axes, fmt)[:5].startswith(magic)
 
