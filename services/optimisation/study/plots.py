@@ -174,9 +174,11 @@ def composition_figure(rows: Sequence[Mapping], axes: Sequence[str]) -> Figure:
             ax.bar(range(len(done)), shares, bottom=bottom, label=key,
                    color=palette.get(key) or next(extra), width=0.85)
             bottom = [b + s for b, s in zip(bottom, shares)]
-        # a variable's path is long: smaller type
-        ax.set_ylabel(f"share by {GROUP_TITLES.get(group, group)}" if group else "share",
-                      **({} if group in GROUP_TITLES else {"fontsize": 7}))
+        if group in GROUP_TITLES:
+            ax.set_ylabel(f"share by {GROUP_TITLES[group]}")
+        else:  # a variable's path is long: the panel's title
+            ax.set_ylabel("share")
+            ax.set_title(group or "", fontsize=9)
         ax.set_ylim(0, 1)
         if keys:
             ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))

@@ -162,10 +162,12 @@ def count_groups(row: Mapping[str, Any]) -> dict[str, Mapping[str, int]]:
 
 
 def summary_csv(rows: Sequence[Mapping], axes: Sequence[str]) -> str:
-    """One line per cell: the axes' values, index, job, status, the measures and the counts
+    """One line per cell: the axes' values, index, job, status, the measures (but one an axis
+    names: a study may vary a spacecraft input's ``objectives``) and the counts
     (``<group>.<value>``: ``materials.<name>``, ``shapes.<name>``, ``tanks.<n>``, or a
     spacecraft input's ``<variable path>.<value>``)."""
-    measures = SPACECRAFT_MEASURES if any(map(is_spacecraft_row, rows)) else MEASURES
+    measures = [m for m in (SPACECRAFT_MEASURES if any(map(is_spacecraft_row, rows))
+                            else MEASURES) if m not in axes]  # objectives: an axis already
     groups = [count_groups(r) for r in rows]
     counts = {name: list(dict.fromkeys(k for g in groups for k in g.get(name, ())))
               for name in dict.fromkeys(n for g in groups for n in g)}

@@ -148,3 +148,51 @@ def test_one_cell_studies_take_their_keys_share_of_the_workers_as_its_jobs_do(se
     assert sent("alice") == share
     post("bob", "/v1/optimisations", SMALL["base"])
     assert sent("bob") == 1
+
+
+# -- a study over a spacecraft optimisation input ("kind": "spacecraft")
+
+SPACECRAFT = json.loads((ROOT / "examples/studies/spacecraft-study.json").read_text())
+
+
+def test_a_spacecraft_study_is_one_queued_spacecraft_optimisation_per_cell(client):
+    response = client.post("/v1/studies", json=SPACECRAFT)
+    assert response.status_code == 202, response.text
+    study = client.get(response.headers["location"]).json()
+    assert study["axes"] == ["document.mission.lifetime_years", "objectives"]
+    assert study["progress"]["queued"] == 4
+    cell = client.get(study["cells"][3]["links"]["self"]).json()
+    stored = cell["input"]["spacecraft_optimisation"]
+    assert stored["kind"] == "spacecraft" and stored["document"]["schema"] == "demisurv.spacecraft/1"
+    assert stored["document"]["mission"]["lifetime_years"] == 10
+    assert stored["objectives"] == ["casualty_expectation", "probability_of_no_penetration",
+                                    "total_mass_kg"]
+    # posting the cell's input runs that cell on its own
+    alone = client.get(cell["links"]["input"]).json()
+    assert alone == stored
+    assert client.post("/v1/optimisations", json=alone).status_code == 202
+
+
+def test_a_spacecraft_studys_unknown_path_is_refused_naming_axes_and_the_path(client):
+    path = "document.spacecraft.components[tank].material"
+    response = client.post("/v1/studies", json=SPACECRAFT | {"axes": {path: ["A316"]}})
+    assert response.status_code == 422
+    assert "no item with id 'tank'" in fields_of(response)[f"axes.{path}"]
+
+
+def test_a_spacecraft_base_the_schema_refuses_is_named_in_the_base(client):
+    base = json.loads(json.dumps(SPACECRAFT["base"]))
+    base["objectives"] = ["liquid_mass_fraction"]
+    response = client.post("/v1/studies", json=SPACECRAFT | {"base": base})
+    assert response.status_code == 422
+    assert list(fields_of(response)) == ["base.objectives"]
+
+
+def test_a_spacecraft_cell_the_design_space_checks_refuse_is_named_with_its_values(client):
+    axes = {"variables[1].max": [3, 20_000]}
+    response = client.post("/v1/studies", json=SPACECRAFT | {"axes": axes})
+    assert response.status_code == 422
+    errors = fields_of(response)
+    assert list(errors) == ["cells[1].variables[1].path"]
+    assert "outside the schema's bounds" in errors["cells[1].variables[1].path"]
+    assert '"variables[1].max": 20000' in errors["cells[1].variables[1].path"]
