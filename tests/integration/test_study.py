@@ -63,7 +63,7 @@ def test_every_cell_of_a_study_has_the_front_of_its_scenario_optimised_alone(sta
         for cell, entry in zip(cells, study["cells"]):
             job = c.get(entry["links"]["self"]).json()
             assert job["links"]["study"] == location
-            alone = run_local(cell.scenario, material_table(), processes=2)
+            alone = run_local(cell.request, material_table(), processes=2)
             assert designs(job["result"]["front"]) == designs(alone["front"]), cell.values
 
 
@@ -149,3 +149,36 @@ def test_a_study_runs_at_most_its_share_of_cells_at_once(stack):
     assert running == 4
     for j in range(running, len(times)):
         assert started[j] >= ended[j - running], (j, started, ended)
+
+
+SPACECRAFT = json.loads((ROOT / "examples/studies/spacecraft-study.json").read_text())
+
+
+def test_a_spacecraft_study_through_the_stack_has_each_cells_front_and_the_local_summary(stack):
+    """Two cells of the spacecraft example (3 and 10 years, its two objectives), small: each
+    cell's front is its input optimised alone, the summary and the plots the service serves
+    are the local study's."""
+    from services.optimisation.spacecraft_design.local import run_local as run_spacecraft
+    from services.optimisation.study.local import run_study_local
+
+    study = json.loads(json.dumps(SPACECRAFT))
+    study["base"]["optimiser"].update(population=8, generations=3)
+    study["axes"] = {"document.mission.lifetime_years": [3, 10]}
+    cells = expand(StudyRequest.model_validate(study), 100)
+    local_rows, _ = run_study_local(cells, material_table(), processes=2)
+    with stack.client() as c:
+        response = c.post("/v1/studies", json=study)
+        assert response.status_code == 202, response.text
+        location = response.headers["location"]
+        finished = wait_for_study(c, location, timeout=300)
+        assert finished["status"] == "completed", finished
+        for cell, entry in zip(cells, finished["cells"]):
+            front = c.get(entry["links"]["self"]).json()["result"]["front"]
+            alone = run_spacecraft(cell.request, material_table(), processes=2)["front"]
+            assert [(r["design_key"], r["objectives"]) for r in front] == [
+                (r["design_key"], r["objectives"]) for r in alone], cell.values
+        rows = c.get(f"{location}/summary").json()
+        plot = c.get(f"{location}/plots/composition.png")
+    assert without_jobs(rows) == without_jobs(local_rows)
+    assert rows[1]["min_pnp"] < rows[0]["min_pnp"]  # ten years: less survivable fronts
+    assert plot.status_code == 200 and plot.content[:4] == b"\x89PNG"
