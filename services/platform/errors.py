@@ -55,8 +55,8 @@ def pydantic_errors(exc) -> list[tuple[tuple, str]]:
         loc = tuple(err.get("loc", ()))
         if loc and loc[0] == "body":
             loc = loc[1:]
+        if loc and (loc[0] in _UNION_TAGS or loc[0] in _NESTED_TAGS):
+            loc = loc[1:]  # the request's own union: what follows may be a tag-named field
         loc = tuple(part for part in loc if part not in _NESTED_TAGS)
-        if loc and loc[0] in _UNION_TAGS:
-            loc = loc[1:]
         out.append((loc, err.get("msg", "invalid")))
     return out

@@ -46,7 +46,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Annotated, Any
 
-from pydantic import BaseModel, Field, ValidationError
+from pydantic import BaseModel, Field, TypeAdapter, ValidationError
 
 from models.materials import Material
 from services.optimisation.requests import OptimisationRequest
@@ -55,6 +55,7 @@ from services.optimisation.spacecraft_design.schema import SpacecraftOptimisatio
 from services.platform.errors import InputError, pydantic_errors
 
 AxisValues = Annotated[list[Any], Field(min_length=1)]
+_INPUT = TypeAdapter(OptimisationRequest)
 #: an optimisation input a study varies: a tank scenario or a spacecraft optimisation input
 Input = Scenario | SpacecraftOptimisation
 
@@ -64,7 +65,7 @@ class StudyRequest(StrictModel):
     docstring."""
 
     base: OptimisationRequest = Field(
-        default_factory=Scenario,
+        Scenario(),
         description="the optimisation input every cell varies: a tank scenario, or a "
                     "spacecraft optimisation input (\"kind\": \"spacecraft\"), as POST "
                     "/v1/optimisations takes it (default: the reference tank scenario)")
@@ -255,7 +256,6 @@ def describe(values: Mapping[str, Any]) -> str:
 def expand(request: StudyRequest, max_cells: int) -> list[Cell]:
     """The study's cells with their validated inputs, each of the base's kind; InputError
     naming every bad field (``cells[i].<field>`` for a cell whose input the schema refuses)."""
-    model = type(request.base)
     base = request.base.model_dump(mode="json", by_alias=True)
     cells, errors = [], []
     for index, values in enumerate(cell_values(request, max_cells)):
@@ -263,7 +263,8 @@ def expand(request: StudyRequest, max_cells: int) -> list[Cell]:
         for path, value in values.items():
             set_path(document, field_address(request.base, path), value)
         try:
-            cells.append(Cell(index, values, model.model_validate(document)))
+            # through the union (kind is no path: the base's kind), as the endpoint's body is
+            cells.append(Cell(index, values, _INPUT.validate_python(document)))
         except ValidationError as exc:
             errors += [(("cells", index, *loc), f"{message} (cell {describe(values)})")
                        for loc, message in pydantic_errors(exc)]

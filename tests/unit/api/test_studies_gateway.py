@@ -196,3 +196,16 @@ def test_a_spacecraft_cell_the_design_space_checks_refuse_is_named_with_its_valu
     assert list(errors) == ["cells[1].variables[1].path"]
     assert "outside the schema's bounds" in errors["cells[1].variables[1].path"]
     assert '"variables[1].max": 20000' in errors["cells[1].variables[1].path"]
+
+
+def test_a_spacecraft_documents_bad_field_is_named_from_the_document_alone_and_in_a_base(client):
+    """"document" is also a union tag of the analyses' bodies: it stays in the path of a
+    spacecraft optimisation's field, posted alone or as a study's base."""
+    base = json.loads(json.dumps(SPACECRAFT["base"]))
+    base["document"]["mission"]["lifetime_years"] = 500
+    alone = client.post("/v1/optimisations", json=base)
+    assert alone.status_code == 422
+    assert list(fields_of(alone)) == ["document.mission.lifetime_years"]
+    study = client.post("/v1/studies", json=SPACECRAFT | {"base": base})
+    assert study.status_code == 422
+    assert list(fields_of(study)) == ["base.document.mission.lifetime_years"]
