@@ -87,10 +87,11 @@ def _optimise_spacecraft_local(args: argparse.Namespace) -> int:
 
     request = validate(SpacecraftOptimisation, read_json(args.file))
     table = materials()
-    check_request(request, table)
+    grid = population()
+    check_request(request, table, grid=grid)
     out = _claim(args, spacecraft=True)
     result = run_local(request, table, args.processes or os.cpu_count() or 1,
-                       population=population(), on_generation=progress.generations)
+                       population=grid, on_generation=progress.generations)
     final_population = result.pop("final_population")
     front = [{k: v for k, v in row.items() if k != "document"} for row in result["front"]]
     plots = front_variables_files(result["front"], design_space(request, table),

@@ -77,9 +77,11 @@ def check_optimisation(settings: Settings, body, materials: Mapping[str, Materia
     """A tank scenario (:func:`check_scenario`) or a spacecraft optimisation input, its design
     space checked against its document and the materials."""
     if getattr(body, "kind", None) == "spacecraft":
+        from services.analyses.casualty.risk import deployment_population
         from services.optimisation.spacecraft_design.checks import check_request
 
-        check_request(body, materials)
+        check_request(body, materials, settings.max_robust_samples,
+                      deployment_population(settings))
         return
     check_scenario(settings, body, materials)
 

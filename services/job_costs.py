@@ -34,6 +34,15 @@ def design_halves_s(scenario, figures: Figures) -> dict[str, float]:
     return {"demise": demise, "survivability": figures["survivability_design_s"]}
 
 
+def spacecraft_halves_s(request, figures: Figures) -> dict[str, float]:
+    """Model seconds of one spacecraft design's halves: with robust design the demise half is
+    its re-entry once nominal and once per sample (each sample a whole re-entry, the parent
+    phase included)."""
+    samples = 0 if request.uncertainty is None else request.uncertainty.samples
+    return {"demise": (samples + 1) * figures["spacecraft_demise_design_s"],
+            "survivability": figures["spacecraft_survivability_design_s"]}
+
+
 def setup_s(scenario, figures: Figures) -> dict[str, float]:
     """Model seconds the first task of a job in a worker process pays before its designs, per
     half: a robust scenario's samples' shared parent phases (the demise half)."""
@@ -61,12 +70,13 @@ def optimisation_cost(scenario, figures: Figures) -> Cost:
     costs its document's casualty assessment and survivability analysis."""
     designs = scenario.optimiser.population * scenario.optimiser.generations
     if getattr(scenario, "kind", None) == "spacecraft":
-        halves = {"demise": figures["spacecraft_demise_design_s"],
-                  "survivability": figures["spacecraft_survivability_design_s"]}
+        halves = spacecraft_halves_s(scenario, figures)
         per_design = sum(halves.values())
+        samples = (f", {scenario.uncertainty.samples} samples each"
+                   if scenario.uncertainty is not None else "")
         return Cost(total_s=designs * per_design + _plots(2, figures), unit_s=max(halves.values()),
                     unit_limit="evaluation",
-                    what=f"{designs} spacecraft designs (population x generations) x "
+                    what=f"{designs} spacecraft designs (population x generations{samples}) x "
                          f"{per_design * 1e3:.3g} ms a design + 2 plots")
     return _designs_cost(designs, scenario, 2, figures, "population x generations")
 

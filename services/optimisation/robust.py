@@ -113,6 +113,25 @@ def quantile_interval(values: np.ndarray, q: float = 0.95, level: float = 0.95
             float(ordered[s - 1]) if s <= n else None]
 
 
+def sample_statistics(demised: np.ndarray, ec: np.ndarray, lmf: np.ndarray) -> dict:
+    """The statistics over N samples (module docstring) of the demise flags (the event the
+    demise probability counts), the E_c and the LMF of each sample: the tank problem's and a
+    spacecraft design's (:mod:`.spacecraft_design.robust`) alike."""
+    n = len(ec)
+    k = int(np.count_nonzero(demised))
+    above = int((ec > EC_LIMIT).sum())
+    ec_summary = S.summary(ec)
+    return {"samples": n, "demise_probability": k / n,
+            "demise_probability_interval": list(S.wilson_interval(k, n)),
+            "casualty_expectation": ec_summary,
+            "casualty_expectation_p95": ec_summary["p95"],
+            "casualty_expectation_p95_interval": quantile_interval(ec),
+            "casualty_expectation_limit": EC_LIMIT,
+            "probability_above_limit": above / n,
+            "probability_above_limit_interval": list(S.wilson_interval(above, n)),
+            "liquid_mass_fraction": S.summary(lmf)}
+
+
 def robust_demise(samples: list[SampleFlight], design: Design, layout: TankLayout) -> dict:
     """The design's statistics over the samples (module docstring)."""
     n = len(samples)
@@ -126,22 +145,12 @@ def robust_demise(samples: list[SampleFlight], design: Design, layout: TankLayou
         outcomes[r.outcome] += 1
         ec[k] = casualty_expectation(r.quantity * r.casualty_area_m2, sample.density_per_km2)
         lmf[k] = 1.0 - r.final_mass_kg / r.initial_mass_kg
-    k = int(demised.sum())
-    above = int((ec > EC_LIMIT).sum())
-    ec_summary = S.summary(ec)
-    return {"samples": n, "all_tanks_demised": k, "demise_probability": k / n,
-            "demise_probability_interval": list(S.wilson_interval(k, n)),
-            "casualty_expectation": ec_summary,
-            "casualty_expectation_p95": ec_summary["p95"],
-            "casualty_expectation_p95_interval": quantile_interval(ec),
-            "casualty_expectation_limit": EC_LIMIT,
-            "probability_above_limit": above / n,
-            "probability_above_limit_interval": list(S.wilson_interval(above, n)),
-            "liquid_mass_fraction": S.summary(lmf),
-            "outcome_probabilities": {
-                name: {"probability": c / n, "samples": c,
-                       "interval": list(S.wilson_interval(c, n))}
-                for name, c in outcomes.items()},
-            "counts": {"demise_probability": "demised",
-                       "casualty_expectation": "lands_harmful",
-                       "probability_above_limit": "lands_harmful"}}
+    return sample_statistics(demised, ec, lmf) | {
+        "all_tanks_demised": int(demised.sum()),
+        "outcome_probabilities": {
+            name: {"probability": c / n, "samples": c,
+                   "interval": list(S.wilson_interval(c, n))}
+            for name, c in outcomes.items()},
+        "counts": {"demise_probability": "demised",
+                   "casualty_expectation": "lands_harmful",
+                   "probability_above_limit": "lands_harmful"}}

@@ -46,9 +46,12 @@ def campaign_config(scenario: Scenario, document: dict | None = None) -> Campaig
     return CampaignConfig.model_validate(doc | spec.model_dump(mode="json"))
 
 
-def _path_errors(scenario: Scenario, spec: UncertaintySpec,
-                 materials: Mapping[str, Material]) -> list[tuple[tuple, str]]:
-    names = {scenario.spacecraft.wall.material, *scenario.design_space.materials}
+def path_errors(spec: UncertaintySpec, used: set[str], materials: Mapping[str, Material],
+                variables: str, used_words: str) -> list[tuple[tuple, str]]:
+    """The block's paths outside the re-entry part (:data:`PATH_PREFIXES`), or naming a
+    material no design uses (``used``, ``used_words`` in the message), at
+    ``uncertainty.uncertainties[i].path``; ``variables`` says what the design's variables are
+    (why ``objects[...]`` is refused)."""
     errors = []
     for i, u in enumerate(spec.uncertainties):
         where = ("uncertainty", "uncertainties", i, "path")
@@ -56,13 +59,12 @@ def _path_errors(scenario: Scenario, spec: UncertaintySpec,
             errors.append((where, f"{u.path!r} is not a field of the scenario's re-entry part "
                                   "(initial_state.<field>, options.breakup_altitude_km, "
                                   "options.coefficients.<NAME>, materials.<name>.<property>, "
-                                  "orbit.inclination_deg, reentry_year); the tanks are the "
-                                  "design's variables"))
+                                  f"orbit.inclination_deg, reentry_year); {variables}"))
         elif u.path.startswith("materials."):
             name = u.path[len("materials."):].rpartition(".")[0]
-            if name in materials and name not in names:  # an unknown one: the campaign's rule
-                errors.append((where, f"material {name!r} is neither the wall's nor one of "
-                                      "the design space: it would never be used"))
+            if name in materials and name not in used:  # an unknown one: the campaign's rule
+                errors.append((where, f"material {name!r} is {used_words}: it would never "
+                                      "be used"))
     return errors
 
 
@@ -77,13 +79,25 @@ def check_uncertainty(scenario: Scenario, materials: Mapping[str, Material],
         if errors:
             raise InputError(errors)
         return
-    errors = _path_errors(scenario, spec, materials)
+    errors = path_errors(spec, {scenario.spacecraft.wall.material,
+                                *scenario.design_space.materials}, materials,
+                         "the tanks are the design's variables",
+                         "neither the wall's nor one of the design space")
     if errors:
         raise InputError(errors)
+    check_block(campaign_config(scenario), materials,
+                max_samples if max_samples is not None else spec.samples, grid)
+
+
+def check_block(config: CampaignConfig, materials: Mapping[str, Material], max_samples: int,
+                grid: PopulationGrid) -> None:
+    """A campaign's rules of an uncertainty block as ``config`` (a design's re-entry
+    configuration with the block: distributions, physical ranges, the configuration and its
+    casualty inputs at each input's support ends, at most ``max_samples``), InputError
+    naming ``uncertainty.<field>``."""
     try:
-        check_campaign_config(campaign_config(scenario), materials,
-                              max_samples if max_samples is not None else spec.samples,
-                              lambda config, _materials: check_casualty_inputs(config, grid))
+        check_campaign_config(config, materials, max_samples,
+                              lambda c, _materials: check_casualty_inputs(c, grid))
     except InputError as exc:
         raise InputError([(("uncertainty", *loc), _setting(loc, msg))
                           for loc, msg in exc.errors]) from None

@@ -239,7 +239,8 @@ class DesignEvaluation(Base):
     casualty_area_m2: Mapped[float | None] = mapped_column(Float, nullable=True)  # the tanks'
     probability_of_no_penetration: Mapped[float | None] = mapped_column(Float, nullable=True)
     # a robust scenario's (an uncertainty block): over its N samples, the fraction in which
-    # every tank demises and the 95th percentile of the tanks' E_c
+    # every tank demises and the 95th percentile of the tanks' E_c (a robust spacecraft
+    # input's: every component of interest demises, the spacecraft's E_c)
     demise_probability: Mapped[float | None] = mapped_column(Float, nullable=True)
     casualty_expectation_p95: Mapped[float | None] = mapped_column(Float, nullable=True)
     # a spacecraft problem's (services.optimisation.spacecraft_design.engine): the copies

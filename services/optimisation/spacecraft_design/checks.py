@@ -4,7 +4,9 @@ design's analyses need of the document (the casualty assessment: total mass, orb
 inclination, re-entry year; survivability: altitude, lifetime, a box structure with a wall),
 and the constraints that no design of the document could bind (a ``wheel_rotor`` constraint
 without a reaction wheel or at a factor the kind's own rule already holds; a ``clearance``
-without two placed copies in one container). Imports no model kernel."""
+without two placed copies in one container), and the uncertainty block of robust design with
+the robust objectives and constraints that need it (:mod:`.uncertainty`). Imports no model
+kernel."""
 
 from __future__ import annotations
 
@@ -32,8 +34,13 @@ def _value(document, path):
     return node
 
 
-def check_request(request: SpacecraftOptimisation, materials: Mapping) -> None:
-    """InputError naming every field the request gets wrong (module docstring)."""
+def check_request(request: SpacecraftOptimisation, materials: Mapping,
+                  max_samples: int | None = None, grid=None) -> None:
+    """InputError naming every field the request gets wrong (module docstring); ``max_samples``
+    and ``grid``: the deployment's most samples per design and population (the uncertainty
+    block's checks; None: the block's own N, the default grid)."""
+    from services.optimisation.spacecraft_design.uncertainty import uncertainty_errors
+
     doc = request.document
     errors = [(("document", *path), f"every design's {what} needs it")
               for path, what in _NEEDED if _value(doc, path) is None]
@@ -51,6 +58,10 @@ def check_request(request: SpacecraftOptimisation, materials: Mapping) -> None:
     except InputError as exc:
         errors += exc.errors
     errors += constraint_errors(request, ds)
+    if not errors:  # the block is checked against a decoded design: the rest must hold first
+        errors += uncertainty_errors(request, ds, materials, max_samples, grid)
+    elif request.uncertainty is None:
+        errors += uncertainty_errors(request, None, materials, None, None)
     if errors:
         raise InputError(errors)
 

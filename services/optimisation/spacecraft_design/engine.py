@@ -15,6 +15,13 @@ The halves and their design-cache columns (real meanings):
 * survivability (``survivability`` queue): ``probability_of_no_penetration`` of the critical
   components (None when the check fails: no model runs).
 
+With an uncertainty block (robust design, :mod:`.robust`) the demise half also flies the
+design's re-entry through the N samples, its value's ``robust`` the statistics over them, and
+fills the robust columns the tank problem's robust scenarios fill (migration 0008):
+``demise_probability`` (here every component of interest demises) and
+``casualty_expectation_p95`` (the spacecraft's E_c). The samples' shared part is built once per
+process and job (:attr:`SpacecraftJobProblem.samples`, a demise worker's only).
+
 The components' mass (the ``total_mass_kg`` objective) is the check's, recomputed from the
 design's document where the orchestrator needs it (no model run, about a millisecond).
 """
@@ -34,7 +41,8 @@ from services.optimisation.problem import population_identity
 from services.optimisation.scenario import PROBLEM_VERSION
 from services.optimisation.spacecraft_design import evaluate, search, space
 from services.optimisation.spacecraft_design.local import (checked_front, front_rows,
-                                                           objective_scores, search_of)
+                                                           objective_scores, search_of,
+                                                           uncertainty_provenance)
 from services.optimisation.spacecraft_design.schema import SpacecraftOptimisation
 from services.platform.materials import materials as material_database
 from services.platform.orm import Job
@@ -43,13 +51,19 @@ from models.casualty.assessment import casualty_expectation
 
 from services.optimisation.job_input import SPACECRAFT_INPUT as INPUT_FIELD
 
+#: the design-cache columns of the robust statistics (the demise half's scores 4 and 5)
+ROBUST_COLUMNS = ("demise_probability", "casualty_expectation_p95")
+
 
 def problem_key(request: SpacecraftOptimisation, materials, population) -> str:
     """The design cache's scenario key: the request but its optimiser block and its ranking
-    grids (neither changes a half), the properties of every material the document or a
+    grids (neither changes a half; the uncertainty block counts, when given), the properties of every material the document or a
     variable may use, the population and the problem's version."""
-    payload = request.model_dump(mode="json", by_alias=True,
-                                 exclude={"optimiser", "resolution"})
+    # without an uncertainty block the payload is what it was before robust design existed,
+    # so the designs cached then are found again
+    exclude = {"optimiser", "resolution"} | ({"uncertainty"} if request.uncertainty is None
+                                             else set())
+    payload = request.model_dump(mode="json", by_alias=True, exclude=exclude)
     doc = request.document
     names = {doc.spacecraft.structure.material}
     names |= {getattr(c, "material", None) for c in doc.spacecraft.components} - {None}
@@ -76,6 +90,7 @@ class SpacecraftJobProblem:
         self.effective_density = effective_density(self.population, doc.orbit.inclination_deg,
                                                    doc.reentry.reentry_year)
         self._check = lru_cache(maxsize=4096)(self._check_of_key)
+        self._samples = None
         #: the designs this process has seen, by key: a key is a hash, the values come from the
         #: generation records' genes (:meth:`remember`, :meth:`remember_round`)
         self._designs: dict[str, space.Design] = {}
@@ -83,6 +98,16 @@ class SpacecraftJobProblem:
     @property
     def last_generation(self) -> int:
         return self.algorithm.rounds - 1
+
+    @property
+    def samples(self):
+        """What every design shares of the uncertainty block's samples (robust design), built
+        the first time a demise half needs it."""
+        if self._samples is None:
+            from services.optimisation.spacecraft_design.robust import problem_samples
+
+            self._samples = problem_samples(self.request, self.materials, self.population)
+        return self._samples
 
     def designs(self, genes: Iterable[list[float]]) -> list[space.Design]:
         out = [space.Design(space.values_of(self.space, g)) for g in genes]
@@ -127,10 +152,17 @@ class SpacecraftJobProblem:
         if half == "demise":
             value = {"feasible": check["ok"], "check": check}
             violations = dict(check["violations"])
+            robust = None
             if check["ok"]:
                 value["demise"] = evaluate.evaluate_demise(doc, self.materials, self.population,
                                                            expansion)
-                violations |= evaluate.casualty_violations(self.request, value["demise"])
+                if self.request.uncertainty is not None:
+                    from services.optimisation.spacecraft_design.robust import design_statistics
+
+                    robust = design_statistics(self.samples, doc, self.materials, expansion)
+                violations |= evaluate.casualty_violations(self.request, value["demise"], robust)
+            if self.request.uncertainty is not None:
+                value["robust"] = robust
             value["violations"] = violations
             d = value.get("demise") or {}
             scored = {"liquid_mass_fraction": d.get("liquid_mass_fraction"),
@@ -138,6 +170,7 @@ class SpacecraftJobProblem:
                       "casualty_area_m2": d.get("casualty_area_m2"),
                       "harmful_copies": d.get("harmful_copies"),
                       "demisability_index": d.get("demisability_index")}
+            scored |= {name: (robust or {}).get(name) for name in ROBUST_COLUMNS}
         else:
             value = {"feasible": check["ok"]}
             if check["ok"]:
@@ -155,14 +188,15 @@ class SpacecraftJobProblem:
 
     def fitness_of_scores(self, demise_score, survivability_score, key: str | None = None):
         """[objectives..., violation] from the halves' scores (the demise half's [LMF,
-        violation, casualty area, -, -, harmful copies, demisability index],
+        violation, casualty area, demise probability, E_c p95 (robust design), harmful copies,
+        demisability index],
         :func:`..design_cache.score_of`, and PNP); the mass objective from the design's check
         (``key``)."""
         lmf, violation, area = demise_score[:3]
         n = len(self.request.objectives)
         if lmf is None or survivability_score is None:
             return [*([None] * n), violation]
-        harmful, index = [*demise_score[5:7], None, None][:2]
+        probability, p95, harmful, index = [*demise_score[3:7], None, None, None, None][:4]
 
         def figure(name: str) -> float:
             value = {"casualty_expectation": lambda: self.casualty_expectation(area),
@@ -170,6 +204,8 @@ class SpacecraftJobProblem:
                      "liquid_mass_fraction": lambda: lmf,
                      "harmful_copies": lambda: harmful,
                      "demisability_index": lambda: index,
+                     "demise_probability": lambda: probability,
+                     "casualty_expectation_p95": lambda: p95,
                      "mass_share": lambda: self._check(key)["mass_kg"] / float(
                          self.request.document.spacecraft.mass_kg)}[name]()
             if value is None:
@@ -185,8 +221,9 @@ class SpacecraftJobProblem:
         return search.hypervolume(fitness)
 
     def halves_s(self, figures) -> dict[str, float]:
-        return {"demise": figures["spacecraft_demise_design_s"],
-                "survivability": figures["spacecraft_survivability_design_s"]}
+        from services.job_costs import spacecraft_halves_s
+
+        return spacecraft_halves_s(self.request, figures)
 
     def setup_s(self, figures) -> dict[str, float]:
         return {"demise": 0.0, "survivability": 0.0}
@@ -197,9 +234,10 @@ class SpacecraftJobProblem:
         demise = demise_half.get("demise")
         surv = survivability_half if survivability_half.get("feasible") else None
         violation = float(sum(demise_half["violations"].values()))
-        d = demise or {}
+        d, robust = demise or {}, demise_half.get("robust") or {}
         fit = self.fitness_of_scores(
-            [d.get("liquid_mass_fraction"), violation, d.get("casualty_area_m2"), None, None,
+            [d.get("liquid_mass_fraction"), violation, d.get("casualty_area_m2"),
+             *(robust.get(name) for name in ROBUST_COLUMNS),
              d.get("harmful_copies"), d.get("demisability_index")],
             None if surv is None else surv["probability_of_no_penetration"], key)
         design = self.design(key)
@@ -208,7 +246,9 @@ class SpacecraftJobProblem:
                 "violations": demise_half["violations"], "check": demise_half["check"],
                 "demise": demise, "survivability": surv, "design_key": key,
                 "document": self.document(key),
-                "variables": space.variable_values(self.space, design)}
+                "variables": space.variable_values(self.space, design)} | (
+                    {} if self.request.uncertainty is None
+                    else {"robust": demise_half.get("robust")})
 
     def rows(self, designs: dict, cache: dict) -> list[dict]:
         return [self.row(k, *cache[k]) for k in sorted(designs)
@@ -223,7 +263,8 @@ class SpacecraftJobProblem:
         objectives = list(self.request.objectives)
         provenance = {"problem": f"spacecraft/{PROBLEM_VERSION}", "scenario_key": self.key,
                       "objective_scores": objective_scores(self.request),
-                      "algorithm": "NSGA-II" if len(objectives) == 2 else "NSGA-III"}
+                      "algorithm": "NSGA-II" if len(objectives) == 2 else "NSGA-III"
+                      } | uncertainty_provenance(self.request)
         extra = {"objectives": objectives, "variables": self.space.counts}
         artifacts = {name: (mime, front_figure(front, rows, objectives, fmt))
                      for name, mime, fmt in (("front.png", "image/png", "png"),

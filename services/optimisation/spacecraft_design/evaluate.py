@@ -22,7 +22,10 @@ Objectives are maximised, each in [0, 1] so the hypervolume lies in the unit cub
 landing with 15 J or more) as ``1 / (1 + n)``, ``demisability_index`` as it is: the paper's
 index (Eq. (45), the LMF) over all the mass the re-entry flies, structure panels included
 (:func:`models.demise.casualty.demisability_index`), where ``liquid_mass_fraction`` is the
-document's LMF over its components of interest.
+document's LMF over its components of interest. With an uncertainty block (robust design,
+:mod:`.robust`): ``demise_probability`` (every component of interest demises) as it is, and
+``casualty_expectation_p95`` (E_c's 95th percentile over the N samples) as ``1 / (1 + p95 /
+1e-4)``, the tank problem's robust objectives.
 
 Violations (each >= 0, summed; 0 = holds), relative as the tank problem's:
 
@@ -40,7 +43,8 @@ Violations (each >= 0, summed; 0 = holds), relative as the tank problem's:
 * ``clearance``: ``max(0, 1 - g / min_m)``, g the smallest gap between two compared copies
   (services.spacecraft.clearance.smallest_gap; the check reports it and the pair);
 * ``casualty_expectation``: ``max(0, E_c / max - 1)``; ``harmful_fragments``:
-  ``max(0, (n - max) / max(max, 1))``.
+  ``max(0, (n - max) / max(max, 1))``; ``casualty_expectation_p95`` (robust design):
+  ``max(0, p95 / max - 1)``, p95 the 95th percentile of E_c over the samples.
 """
 
 from __future__ import annotations
@@ -63,6 +67,10 @@ OBJECTIVE_SCORES = {
     "harmful_fragments": "1 / (1 + copies landing with 15 J or more)",
     "demisability_index": "demised share of all the mass the re-entry flies (Eq. (45) over "
                           "every object, structure panels included)",
+    "demise_probability": "fraction of the N sampled re-entries in which every component of "
+                          "interest demises",
+    "casualty_expectation_p95": "1 / (1 + E_c_p95 / 1e-4), E_c_p95 the 95th percentile of E_c "
+                                "over the N sampled re-entries",
 }
 
 
@@ -266,14 +274,15 @@ def objective_score(name: str, figure: Callable[[str], float]) -> float:
     """One objective as scored (maximised, in [0, 1]; module docstring) from ``figure(f)``,
     the design's figure ``f``: ``casualty_expectation``, ``probability_of_no_penetration``,
     ``liquid_mass_fraction``, ``harmful_copies``, ``demisability_index`` or
-    ``mass_share`` (the components' mass over the total)."""
-    if name == "casualty_expectation":
-        return casualty_score(figure("casualty_expectation"))
+    ``mass_share`` (the components' mass over the total), and with robust design
+    ``demise_probability`` and ``casualty_expectation_p95``."""
+    if name in ("casualty_expectation", "casualty_expectation_p95"):
+        return casualty_score(figure(name))
     if name == "harmful_fragments":
         return harmful_score(figure("harmful_copies"))
     if name == "total_mass_kg":
         return max(0.0, 1.0 - figure("mass_share"))
-    return figure(name)  # PNP, LMF and the demisability index are scores as they are
+    return figure(name)  # PNP, LMF, the demisability index and P(demise): scores as they are
 
 
 def ranked_scores(request: SpacecraftOptimisation, scores: list) -> list:
@@ -284,45 +293,70 @@ def ranked_scores(request: SpacecraftOptimisation, scores: list) -> list:
             for name, value in zip(request.objectives, scores, strict=True)]
 
 
+def robust_figures(robust: dict | None) -> dict:
+    """The robust statistics the objectives and constraints read (none without robust
+    design)."""
+    return {} if robust is None else {
+        "demise_probability": robust["demise_probability"],
+        "casualty_expectation_p95": robust["casualty_expectation_p95"]}
+
+
 def objective_values(request: SpacecraftOptimisation, check: dict, demise: dict,
-                     survivability: dict, total_mass_kg: float) -> list[float]:
+                     survivability: dict, total_mass_kg: float,
+                     robust: dict | None = None) -> list[float]:
     """The objectives as scored (maximised, in [0, 1]), in the request's order, each on its
     ``resolution`` grid (exact by default)."""
-    figures = demise | survivability | {"mass_share": check["mass_kg"] / total_mass_kg}
+    figures = (demise | survivability | {"mass_share": check["mass_kg"] / total_mass_kg}
+               | robust_figures(robust))
     return ranked_scores(request, [objective_score(name, figures.__getitem__)
                                    for name in request.objectives])
 
 
-def casualty_violations(request: SpacecraftOptimisation, demise: dict) -> dict:
+def casualty_violations(request: SpacecraftOptimisation, demise: dict,
+                        robust: dict | None = None) -> dict:
+    """The casualty constraints' violations (module docstring), the robust one from the
+    statistics over the samples."""
     out = {}
     for c in request.constraints:
         if c.type == "casualty_expectation":
             out["casualty_expectation"] = max(0.0, demise["casualty_expectation"] / c.max - 1.0)
+        elif c.type == "casualty_expectation_p95":
+            out["casualty_expectation_p95"] = max(
+                0.0, robust["casualty_expectation_p95"] / c.max - 1.0)
         elif c.type == "harmful_fragments":
             out["harmful_fragments"] = max(0.0, (demise["harmful_copies"] - c.max) / max(c.max, 1))
     return out
 
 
 def evaluate_design(request: SpacecraftOptimisation, doc: dict, materials: Mapping,
-                    grid=None) -> dict:
+                    grid=None, samples=None) -> dict:
     """Every half of a decoded document and its scores: ``{"feasible", "objectives",
     "constraint_violation", "violations", "check", "demise", "survivability"}``
-    (each objective None when the document is refused or its placement fails)."""
+    (each objective None when the document is refused or its placement fails) and, with
+    robust design ``"robust"``, the statistics over the samples (None when the document fails
+    its check; ``samples``: the problem's, :func:`.robust.problem_samples`, else made here)."""
     check, expansion = checked(request, doc, materials)
-    demise = survivability = None
+    demise = survivability = robust = None
     violations = dict(check["violations"])
     objectives = [None] * len(request.objectives)
     if check["ok"]:
         demise = evaluate_demise(doc, materials, grid, expansion)
+        if request.uncertainty is not None:
+            from services.optimisation.spacecraft_design import robust as sampled
+
+            if samples is None:
+                samples = sampled.problem_samples(request, materials, grid)
+            robust = sampled.design_statistics(samples, doc, materials, expansion)
         survivability = evaluate_survivability(doc, materials, expansion)
-        violations |= casualty_violations(request, demise)
+        violations |= casualty_violations(request, demise, robust)
         objectives = objective_values(request, check, demise, survivability,
-                                      float(doc["spacecraft"]["mass_kg"]))
+                                      float(doc["spacecraft"]["mass_kg"]), robust)
     violation = float(sum(violations.values()))
     return {"feasible": check["ok"] and violation == 0.0,
             "objectives": objectives, "constraint_violation": violation,
             "violations": violations, "check": check, "demise": demise,
-            "survivability": survivability}
+            "survivability": survivability} | (
+                {} if request.uncertainty is None else {"robust": robust})
 
 
 def fitness(row: Mapping) -> list:

@@ -18,13 +18,17 @@ _worker: dict = {}
 
 
 def _init(request_json: dict, materials: dict, population) -> None:
-    _worker.update(request=SpacecraftOptimisation.model_validate(request_json),
-                   materials=materials, population=population)
+    request = SpacecraftOptimisation.model_validate(request_json)
+    _worker.update(request=request, materials=materials, population=population, samples=None)
+    if request.uncertainty is not None:  # what every design shares of the samples, once
+        from services.optimisation.spacecraft_design.robust import problem_samples
+
+        _worker["samples"] = problem_samples(request, materials, population)
 
 
 def _evaluate(doc: dict) -> dict:
     return evaluate.evaluate_design(_worker["request"], doc, _worker["materials"],
-                                    _worker["population"])
+                                    _worker["population"], _worker["samples"])
 
 
 def search_of(request: SpacecraftOptimisation, ds: space.DesignSpace) -> search.Search:
@@ -32,6 +36,18 @@ def search_of(request: SpacecraftOptimisation, ds: space.DesignSpace) -> search.
 
     return search.Search(optimiser_settings(request), Bounds(*ds.bounds()),
                          len(request.objectives))
+
+
+def uncertainty_provenance(request: SpacecraftOptimisation) -> dict:
+    """What a robust design's statistics come from: the block (samples, seed, method, inputs)
+    and how every design meets its samples; nothing without one."""
+    if request.uncertainty is None:
+        return {}
+    return {"uncertainty": request.uncertainty.model_dump(mode="json") | {
+        "common_random_numbers": "sample k's inputs depend only on (seed, k): every design "
+                                 "meets the same samples",
+        "flown": "each sample is the design's whole re-entry configuration with the sample's "
+                 "values applied as a campaign applies them, E_c over all its fragments"}}
 
 
 def objective_scores(request: SpacecraftOptimisation) -> dict[str, str]:
@@ -117,6 +133,7 @@ def run_local(request: SpacecraftOptimisation, materials: Mapping, processes: in
             "algorithm": "NSGA-II" if len(request.objectives) == 2 else "NSGA-III",
             "variables": ds.counts, "evaluations": counts["evaluations"],
             "cache_hits": counts["cache_hits"], "generations": algorithm.rounds,
+            **uncertainty_provenance(request),
             "timings": {"wall_s": time.perf_counter() - started},
             # what front.png draws beside the front (the service's finish draws the same)
             "final_population": [{"objectives": r["objectives"], "feasible": r["feasible"]}

@@ -17,7 +17,9 @@ constraint's relative violation (:mod:`.evaluate`) past it, computed from the sa
 * ``clearance``: ``g / min_m - 1``, g the smallest gap between two compared copies
   (:func:`.evaluate.clearance_gap`);
 * ``casualty_expectation``: ``1 - E_c / max``;
-* ``harmful_fragments``: ``(max - n) / max(max, 1)``, n the copies landing harmful.
+* ``harmful_fragments``: ``(max - n) / max(max, 1)``, n the copies landing harmful;
+* ``casualty_expectation_p95`` (robust design): ``1 - p95 / max``, p95 the 95th percentile of
+  E_c over the samples (the row's ``robust`` statistics), with its distribution-free interval.
 
 Each margin is keyed as the constraint's violation is (``mass:tank``, ``tank_pressure:tank1``)
 and read from the figures the check measured for it (``tank_walls``, ``wheel_rotors``,
@@ -127,6 +129,21 @@ def casualty_margin(constraint, casualty_expectation: float) -> dict:
                      f"{_side(margin, 'to spare', 'over it')}"}
 
 
+def casualty_p95_margin(constraint, robust: dict) -> dict:
+    """E_c's 95th percentile over the samples against ``max`` (robust design)."""
+    p95 = robust["casualty_expectation_p95"]
+    low, high = robust["casualty_expectation_p95_interval"]
+    margin = 1.0 - p95 / constraint.max
+    interval = (f"95 % interval {low:.3g} to " + ("unbounded" if high is None else f"{high:.3g}")
+                + f" over {robust['samples']} samples" if low is not None
+                else f"{robust['samples']} samples")
+    return {"constraint": "casualty_expectation_p95", "bound": "at most", "value": p95,
+            "limit": constraint.max, "unit": "dimensionless", "margin": margin,
+            "means": f"E_c's 95th percentile over the sampled re-entries {p95:.3g} ({interval})"
+                     f" of at most {constraint.max:.3g}: {abs(margin):.1%} of the limit "
+                     f"{_side(margin, 'to spare', 'over it')}"}
+
+
 def harmful_margin(constraint, harmful_copies: int) -> dict:
     n, most = int(harmful_copies), constraint.max
     margin = (most - n) / max(most, 1)
@@ -139,7 +156,8 @@ def harmful_margin(constraint, harmful_copies: int) -> dict:
 
 def design_margins(request: SpacecraftOptimisation, row: Mapping, materials: Mapping) -> list:
     """Every constraint's margin of an evaluated, placed design (a front row: its ``check``,
-    ``demise`` and ``document``), in the request's order (module docstring)."""
+    ``demise``, ``document`` and with robust design ``robust``), in the request's order
+    (module docstring)."""
     expansion = None
     if any(c.type == "centre_of_mass" for c in request.constraints):
         from services.spacecraft.expand import expand  # the structure's size, as checked
@@ -163,6 +181,8 @@ def design_margins(request: SpacecraftOptimisation, row: Mapping, materials: Map
             entries = [clearance_margin(c, check["smallest_gap"])]
         elif c.type == "casualty_expectation":
             entries = [casualty_margin(c, demise["casualty_expectation"])]
+        elif c.type == "casualty_expectation_p95":
+            entries = [casualty_p95_margin(c, row["robust"])]
         else:
             entries = [harmful_margin(c, demise["harmful_copies"])]
         for e in entries:

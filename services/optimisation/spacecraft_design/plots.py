@@ -65,6 +65,10 @@ OBJECTIVE_WORDS = {
                          "or more",
     "demisability_index": "demisability index, the share of all\nthe re-entering mass that "
                           "demises",
+    "demise_probability": "demise probability, the fraction of the\nsampled re-entries in "
+                          "which every component\nof interest demises",
+    "casualty_expectation_p95": "robust casualty score 1 / (1 + p95 / 1e-4),\np95 E_c's 95th "
+                                "percentile over the\nsampled re-entries",
 }
 #: the variables' plot files (the service's artifacts, ``--local``'s files)
 VARIABLES_FILES = (("front-variables.png", "image/png", "png"),

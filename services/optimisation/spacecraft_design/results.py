@@ -34,10 +34,26 @@ def margin_columns(margin: dict) -> dict:
             | {f"{name}.margin": margin["margin"]})
 
 
+def robust_columns(robust: dict) -> dict:
+    """A robust design's statistics over its samples as columns (:mod:`.robust`): the demise
+    probability and E_c's 95th percentile with their 95 % intervals, E_c's mean, the
+    probability that E_c exceeds 1e-4, and the sample count."""
+    low, high = robust["demise_probability_interval"]
+    p95_low, p95_high = robust["casualty_expectation_p95_interval"]
+    return {"demise_probability": robust["demise_probability"], "demise_probability_low": low,
+            "demise_probability_high": high,
+            "casualty_expectation_p95": robust["casualty_expectation_p95"],
+            "casualty_expectation_p95_low": p95_low, "casualty_expectation_p95_high": p95_high,
+            "casualty_expectation_mean": robust["casualty_expectation"]["mean"],
+            "probability_above_limit": robust["probability_above_limit"],
+            "robust_samples": robust["samples"]}
+
+
 def front_row_columns(row: dict) -> dict:
     """One front design as flat columns: its variables (by path), the objectives' scores, the
     violation, E_c, PNP, LMF, the demisability index, the harmful copies, the components'
-    mass and each constraint's value, limit and margin."""
+    mass, with robust design the statistics over the samples (:func:`robust_columns`), and
+    each constraint's value, limit and margin."""
     out = {"design": row["design_key"]}
     for path, value in row["variables"].items():
         out |= _flat(path, value)
@@ -53,6 +69,8 @@ def front_row_columns(row: dict) -> dict:
             "components_mass_kg": row["check"].get("mass_kg"),
             # the step-halving check of the design's re-entry (MODELS.md 3.9)
             "demise_converged": (row.get("demise_convergence") or {}).get("passed")}
+    if row.get("robust"):
+        out |= robust_columns(row["robust"])
     for margin in row.get("margins") or ():  # a front stored before margins has none
         out |= margin_columns(margin)
     return out

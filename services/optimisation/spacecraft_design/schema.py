@@ -20,7 +20,7 @@ from typing import Annotated, Literal, Union
 
 from pydantic import Field
 
-from services.optimisation.scenario import OptimiserSpec, StrictModel
+from services.optimisation.scenario import OptimiserSpec, StrictModel, UncertaintySpec
 from services.spacecraft.base import Vector3
 from services.spacecraft.document import SpacecraftDocument
 
@@ -65,7 +65,9 @@ class VariableIn(StrictModel):
 
 
 Objective = Literal["casualty_expectation", "probability_of_no_penetration", "total_mass_kg",
-                    "liquid_mass_fraction", "harmful_fragments", "demisability_index"]
+                    "liquid_mass_fraction", "harmful_fragments", "demisability_index",
+                    # robust design (needs ``uncertainty``): statistics over the N samples
+                    "demise_probability", "casualty_expectation_p95"]
 
 
 class MassLimit(StrictModel):
@@ -103,6 +105,16 @@ class CasualtyLimit(StrictModel):
     max: Annotated[float, Field(gt=0, le=1)] = Field(description="the E_c limit (dimensionless)")
 
 
+class CasualtyP95Limit(StrictModel):
+    """Robust design (needs ``uncertainty``): the 95th percentile of the spacecraft's casualty
+    expectation over the N sampled re-entries at most ``max``."""
+
+    type: Literal["casualty_expectation_p95"] = Field(
+        description="constraint type 'casualty_expectation_p95'")
+    max: Annotated[float, Field(gt=0, le=1)] = Field(
+        description="the limit of E_c's 95th percentile over the samples (dimensionless)")
+
+
 class HarmfulFragments(StrictModel):
     """At most ``max`` copies landing with a harmful impact energy."""
 
@@ -137,7 +149,7 @@ class Clearance(StrictModel):
 
 
 Constraint = Annotated[Union[MassLimit, CentreOfMassBox, TankPressure, CasualtyLimit,
-                             HarmfulFragments, WheelRotor, Clearance],
+                             HarmfulFragments, WheelRotor, Clearance, CasualtyP95Limit],
                        Field(discriminator="type")]
 
 
@@ -164,3 +176,9 @@ class SpacecraftOptimisation(StrictModel):
                     "and the front is formed, by objective (dimensionless; absent or 0: "
                     "exact), e.g. {\"liquid_mass_fraction\": 0.001}, the tank problem's "
                     "objectives.lmf_resolution; the halves' figures stay exact")
+    uncertainty: UncertaintySpec | None = Field(
+        None, description="robust design: each design's re-entry also flown through N sampled "
+                          "re-entries (the same N for every design), their paths fields of "
+                          "the design's re-entry configuration (initial_state.<field>, "
+                          "options.breakup_altitude_km, options.coefficients.<NAME>, "
+                          "materials.<name>.<property>, orbit.inclination_deg, reentry_year)")
