@@ -57,8 +57,9 @@ ROBUST_COLUMNS = ("demise_probability", "casualty_expectation_p95")
 
 def problem_key(request: SpacecraftOptimisation, materials, population) -> str:
     """The design cache's scenario key: the request but its optimiser block and its ranking
-    grids (neither changes a half; the uncertainty block counts, when given), the properties of every material the document or a
-    variable may use, the population and the problem's version."""
+    grids (neither changes a half; the uncertainty block counts, when given), the properties
+    of every material the document or a variable may use, the population and the problem's
+    version."""
     # without an uncertainty block the payload is what it was before robust design existed,
     # so the designs cached then are found again
     exclude = {"optimiser", "resolution"} | ({"uncertainty"} if request.uncertainty is None
