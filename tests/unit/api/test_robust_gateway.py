@@ -90,3 +90,41 @@ def test_a_study_cell_and_a_design_space_sweep_are_checked_the_same_way(client):
     sweep = client.post("/v1/sweeps", json={"kind": "design_space", "scenario": body})
     # named as every semantic check of a sweep's scenario is (without "scenario.")
     assert "DEMISURV_MAX_ROBUST_SAMPLES" in fields_of(sweep)["uncertainty.samples"]
+
+
+# -- a spacecraft optimisation input's uncertainty block (spacecraft_design/uncertainty.py) --
+
+def spacecraft_robust(**uncertainty):
+    import json
+    from pathlib import Path
+
+    path = Path(__file__).parents[3] / "examples" / "optimisation" / "spacecraft-robust.json"
+    body = json.loads(path.read_text())
+    body["uncertainty"] |= uncertainty
+    return body
+
+
+@pytest.mark.parametrize("entry, field, rule", [
+    ({"path": "objects[1].thickness_mm", "distribution": "uniform", "low": 1, "high": 2},
+     "uncertainty.uncertainties[0].path", "the components are the design's variables"),
+    ({"path": "options.breakup_altitude_km", "distribution": "uniform", "low": 70, "high": 130},
+     "uncertainty.uncertainties[0].high", "must be below the initial altitude"),
+])
+def test_a_spacecraft_inputs_bad_uncertain_input_is_refused_naming_it(client, entry, field,
+                                                                      rule):
+    response = client.post("/v1/optimisations", json=spacecraft_robust(uncertainties=[entry]))
+    assert rule in fields_of(response)[field]
+
+
+def test_a_spacecraft_inputs_samples_above_the_setting_are_refused(client):
+    response = client.post("/v1/optimisations", json=spacecraft_robust(samples=5000))
+    assert fields_of(response)["uncertainty.samples"] == \
+        "at most 1024 samples (DEMISURV_MAX_ROBUST_SAMPLES)"
+
+
+def test_a_spacecraft_inputs_robust_constraint_without_a_block_is_refused(client):
+    body = spacecraft_robust()
+    del body["uncertainty"]
+    fields = fields_of(client.post("/v1/optimisations", json=body))
+    assert "give an uncertainty block" in fields["objectives[0]"]
+    assert "give an uncertainty block" in fields["constraints[1].type"]

@@ -341,3 +341,15 @@ def test_the_values_of_the_samples_are_the_campaign_samplers(request_, samples):
     inputs = list(samples.inputs)
     longer = sample_values("monte_carlo", 1, 64, 0, 64, inputs, [])
     np.testing.assert_array_equal(samples.values, longer[:16])  # sample k: (seed, k) only
+
+
+def test_every_objective_has_its_score_and_its_words():
+    # a new objective without them fails when a front is described or drawn
+    import typing
+
+    from services.optimisation.spacecraft_design.plots import OBJECTIVE_WORDS
+    from services.optimisation.spacecraft_design.schema import Objective
+
+    names = set(typing.get_args(Objective))
+    assert {"demise_probability", "casualty_expectation_p95"} <= names
+    assert names == set(evaluate.OBJECTIVE_SCORES) == set(OBJECTIVE_WORDS)
