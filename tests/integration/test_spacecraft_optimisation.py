@@ -194,3 +194,27 @@ def test_the_cli_runs_it_on_the_service_with_the_local_front(stack, tmp_path):
     first = json.loads(remote_docs[0].read_text())
     assert first["spacecraft"]["components"] == json.loads(local_docs[0].read_text())[
         "spacecraft"]["components"]
+
+
+def test_robust_design_runs_on_the_service_as_locally(stack):
+    # each design's samples on the demise queue, its robust statistics through the design
+    # cache's robust columns, the same front, statistics and provenance as the local run
+    data = json.loads((ROOT / "examples/optimisation/spacecraft-robust.json").read_text())
+    data["optimiser"] = {"population": 8, "generations": 2, "seed": 7}
+    data["uncertainty"]["samples"] = 8
+    location, job = run_on_service(stack, data, "robust spacecraft optimisation")
+    result = job["result"]
+    local = run_local(SpacecraftOptimisation.model_validate(data), material_table(), 2)
+    assert result["front"]
+    assert [r["design_key"] for r in result["front"]] == [r["design_key"] for r in local["front"]]
+    for a, b in zip(result["front"], local["front"]):
+        assert a["objectives"] == pytest.approx(b["objectives"], rel=1e-12)
+        assert a["robust"] == b["robust"] and a["robust"]["samples"] == 8
+        assert a["objectives"][0] == pytest.approx(
+            1 / (1 + a["robust"]["casualty_expectation_p95"] / 1e-4), rel=1e-12)
+        assert "casualty_expectation_p95" in {m["constraint"] for m in a["margins"]}
+    assert result["hypervolume"] == pytest.approx(local["hypervolume"], rel=1e-12)
+    assert result["provenance"]["uncertainty"] == local["uncertainty"]
+    with stack.client() as c:
+        header = c.get(f"{location}/front", headers={"Accept": "text/csv"}).text.splitlines()[0]
+    assert "casualty_expectation_p95_low" in header and "robust_samples" in header
