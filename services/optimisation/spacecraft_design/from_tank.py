@@ -59,7 +59,10 @@ def _refusals(sc: Scenario) -> list[tuple[tuple, str]]:
         if getattr(c, name) is not None:
             errors.append((("constraints", name), "no spacecraft-input constraint says it"))
     if sc.uncertainty is not None:
-        errors.append((("uncertainty",), "a spacecraft input has no sampled re-entries"))
+        errors.append((("uncertainty",), "the tank problem's statistics over its samples are "
+                       "its tanks' (their E_c alone); a spacecraft input's count every "
+                       "fragment, the wall panels too: give the spacecraft input its own "
+                       "uncertainty block"))
     return errors
 
 
