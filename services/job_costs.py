@@ -35,12 +35,17 @@ def design_halves_s(scenario, figures: Figures) -> dict[str, float]:
 
 
 def spacecraft_halves_s(request, figures: Figures) -> dict[str, float]:
-    """Model seconds of one spacecraft design's halves: with robust design the demise half is
-    its re-entry once nominal and once per sample (each sample a whole re-entry, the parent
-    phase included)."""
+    """Model seconds of one spacecraft design's halves, per component of its document (the
+    structure counted): the demise half its re-entry, once nominal and with robust design once
+    per sample (each sample a whole re-entry, the parent phase included); the survivability
+    half by its ballistic-limit method, the polygon method's about 25 times the circle's."""
+    from services.spacecraft.requests import component_count
+
+    n = component_count(request.document)
     samples = 0 if request.uncertainty is None else request.uncertainty.samples
-    return {"demise": (samples + 1) * figures["spacecraft_demise_design_s"],
-            "survivability": figures["spacecraft_survivability_design_s"]}
+    method = request.document.survivability.options.cf_ball_method
+    return {"demise": (samples + 1) * n * figures["spacecraft_demise_component_s"],
+            "survivability": n * figures[f"spacecraft_survivability_{method}_component_s"]}
 
 
 def setup_s(scenario, figures: Figures) -> dict[str, float]:
@@ -98,10 +103,11 @@ def _single_task(objects_s: float, what: str, plots: int, figures: Figures) -> C
 
 
 def reentry_cost(body, figures: Figures) -> Cost:
-    """Every object's trajectory after break-up; the trajectory plot."""
-    n = _objects(body)
-    return _single_task(n * figures["reentry_object_s"],
-                        f"{n} objects x {figures['reentry_object_s'] * 1e3:.3g} ms", 1, figures)
+    """The analysis's simulations and passes, and every object's trajectory after break-up;
+    the trajectory plot."""
+    n, fixed, each = _objects(body), figures["reentry_analysis_s"], figures["reentry_object_s"]
+    return _single_task(fixed + n * each, f"{fixed:.3g} s + {n} objects x {each:.3g} s", 1,
+                        figures)
 
 
 def casualty_cost(body, figures: Figures) -> Cost:
@@ -110,11 +116,13 @@ def casualty_cost(body, figures: Figures) -> Cost:
 
 
 def survivability_cost(body, figures: Figures) -> Cost:
-    """Each component shields the others: the square of the components; the flux plot."""
-    n = _objects(body)
-    pair = figures["survivability_component_pair_s"]
-    return _single_task(n * n * pair, f"{n}^2 component pairs x {pair * 1e6:.3g} us", 1,
-                        figures)
+    """The analysis's environment and passes, each component's penetration, and each pair, as
+    each component shields the others; the flux plot."""
+    n, fixed = _objects(body), figures["survivability_analysis_s"]
+    each, pair = figures["survivability_component_s"], figures["survivability_component_pair_s"]
+    return _single_task(fixed + n * each + n * n * pair,
+                        f"{fixed:.3g} s + {n} components x {each:.3g} s + {n}^2 pairs x "
+                        f"{pair * 1e6:.3g} us", 1, figures)
 
 
 def campaign_cost(body, figures: Figures) -> Cost:

@@ -238,9 +238,11 @@ def test_the_engine_scores_the_robust_objectives_from_the_cache_columns_as_local
     row = evaluate.evaluate_design(p.request, space.decode(p.space, DESIGNS["partial"]),
                                    MATERIALS, None, samples)
     assert fitness[:-1] == row["objectives"] and fitness[-1] == row["constraint_violation"]
-    assert p.halves_s({"spacecraft_demise_design_s": 0.006,
-                       "spacecraft_survivability_design_s": 0.005})["demise"] == \
-        pytest.approx(17 * 0.006)
+    components = len(p.request.document.spacecraft.components) + 1  # and the structure
+    assert p.halves_s({"spacecraft_demise_component_s": 0.002,
+                       "spacecraft_survivability_circle_component_s": 0.001,
+                       "spacecraft_survivability_polygon_component_s": 0.025})["demise"] == \
+        pytest.approx(17 * components * 0.002)
 
 
 def test_the_uncertainty_block_is_part_of_the_design_cache_key():

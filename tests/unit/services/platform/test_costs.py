@@ -77,3 +77,57 @@ def test_a_generation_is_split_so_that_no_task_passes_its_time_limit():
     # a cheap generation keeps evaluation_tasks_per_queue, or fewer once measured cheap
     assert _chunks(80, None, 0.0005, 0.0, settings) == 2
     assert _chunks(80, 1e-5, 0.0005, 0.0, settings) == 1
+
+
+SPACECRAFT = json.loads(open("examples/optimisation/spacecraft-mixed.json").read())
+
+
+def spacecraft(method: str, components: int | None = None):
+    from services.optimisation.spacecraft_design.schema import SpacecraftOptimisation
+
+    data = json.loads(json.dumps(SPACECRAFT))
+    data["document"]["survivability"]["options"]["cf_ball_method"] = method
+    if components is not None:
+        data["document"]["spacecraft"]["components"] = \
+            data["document"]["spacecraft"]["components"][:components]
+        data["variables"] = []
+    return SpacecraftOptimisation.model_validate(data | {"variables": data["variables"] or [
+        {"path": f"components[{data['document']['spacecraft']['components'][0]['id']}]"
+                 ".thickness_mm", "min": 1, "max": 2}]})
+
+
+def test_a_spacecraft_design_costs_its_components_and_its_ballistic_limit_method():
+    from services.job_costs import spacecraft_halves_s
+
+    figures = unit_costs()
+    circle, polygon = spacecraft_halves_s(spacecraft("circle"), figures), \
+        spacecraft_halves_s(spacecraft("polygon"), figures)
+    # the polygon method measured 13-22 ms a component against the circle's under 1 ms
+    assert polygon["survivability"] == pytest.approx(25 * circle["survivability"])
+    assert polygon["demise"] == circle["demise"]
+    n = len(SPACECRAFT["document"]["spacecraft"]["components"]) + 1
+    assert circle["demise"] == pytest.approx(n * figures["spacecraft_demise_component_s"])
+    small = spacecraft_halves_s(spacecraft("circle", components=3), figures)
+    assert small["demise"] == pytest.approx(4 / n * circle["demise"])
+    cost = optimisation_cost(spacecraft("polygon"), figures)
+    designs = SPACECRAFT["optimiser"]["population"] * SPACECRAFT["optimiser"]["generations"]
+    assert cost.total_s >= designs * sum(polygon.values())
+
+
+def test_an_analysis_costs_its_fixed_passes_and_grows_with_its_objects():
+    from services.job_costs import reentry_cost, survivability_cost
+    from services.spacecraft.document import SpacecraftDocument
+
+    figures = unit_costs()
+    doc = SpacecraftDocument.model_validate(SPACECRAFT["document"])
+    n = len(doc.spacecraft.components) + 1
+    assert reentry_cost(doc, figures).total_s == pytest.approx(
+        figures["reentry_analysis_s"] + n * figures["reentry_object_s"] + figures["artifacts_s"])
+    fewer = SpacecraftDocument.model_validate(
+        SPACECRAFT["document"] | {"spacecraft": SPACECRAFT["document"]["spacecraft"]
+                                  | {"components": SPACECRAFT["document"]["spacecraft"]
+                                     ["components"][:4]}})
+    assert survivability_cost(fewer, figures).total_s < survivability_cost(doc, figures).total_s
+    # the fixed part alone is above what a re-entry analysis's object part was estimated at
+    # before (a campaign sample's 0.25 ms an object), 300 times below the measured runs
+    assert reentry_cost(doc, figures).total_s > 1.0
