@@ -39,6 +39,17 @@ def run_on_service(stack, body: dict, what: str) -> tuple[str, dict]:
     return location, job
 
 
+def same_front_as_local(body: dict, result: dict) -> tuple[dict, list[tuple[dict, dict]]]:
+    """The local run of ``body`` on two processes, after checking that the service's front has
+    its designs and objectives; the (service, local) front rows, pair by pair."""
+    local = run_local(SpacecraftOptimisation.model_validate(body), material_table(), 2)
+    assert result["front"]
+    assert [r["design_key"] for r in result["front"]] == [r["design_key"] for r in local["front"]]
+    for a, b in zip(result["front"], local["front"]):
+        assert a["objectives"] == pytest.approx(b["objectives"], rel=1e-12)
+    return local, list(zip(result["front"], local["front"]))
+
+
 @pytest.fixture(scope="module")
 def finished(stack):
     return run_on_service(stack, small(), "spacecraft optimisation")
@@ -113,11 +124,8 @@ def test_the_new_objectives_and_constraints_run_on_the_service_as_locally(stack)
     body = wheel_body()
     _, job = run_on_service(stack, body, "wheel optimisation")
     result = job["result"]
-    local = run_local(SpacecraftOptimisation.model_validate(body), material_table(), 2)
-    assert result["front"]
-    assert [r["design_key"] for r in result["front"]] == [r["design_key"] for r in local["front"]]
-    for a, b in zip(result["front"], local["front"]):
-        assert a["objectives"] == pytest.approx(b["objectives"], rel=1e-12)
+    local, pairs = same_front_as_local(body, result)
+    for a, _ in pairs:
         assert a["objectives"][1] == pytest.approx(1 / (1 + a["demise"]["harmful_copies"]))
         # the largest disc at A316's yield over 1.5 (0.1372 m); the gap asked for
         assert a["check"]["wheel_rotors"]["rw"]["radius_m"] <= 0.1372
@@ -221,11 +229,8 @@ def test_robust_design_runs_on_the_service_as_locally(stack):
     data["uncertainty"]["samples"] = 8
     location, job = run_on_service(stack, data, "robust spacecraft optimisation")
     result = job["result"]
-    local = run_local(SpacecraftOptimisation.model_validate(data), material_table(), 2)
-    assert result["front"]
-    assert [r["design_key"] for r in result["front"]] == [r["design_key"] for r in local["front"]]
-    for a, b in zip(result["front"], local["front"]):
-        assert a["objectives"] == pytest.approx(b["objectives"], rel=1e-12)
+    local, pairs = same_front_as_local(data, result)
+    for a, b in pairs:
         assert a["robust"] == b["robust"] and a["robust"]["samples"] == 8
         assert a["objectives"][0] == pytest.approx(
             1 / (1 + a["robust"]["casualty_expectation_p95"] / 1e-4), rel=1e-12)

@@ -8,7 +8,6 @@ import copy
 import csv
 import io
 import json
-import pathlib
 
 import pytest
 from pydantic import ValidationError
@@ -19,19 +18,9 @@ from services.optimisation.spacecraft_design.local import run_local, search_of
 from services.optimisation.spacecraft_design.results import front_csv, front_document
 from services.optimisation.spacecraft_design.schema import SpacecraftOptimisation
 from services.platform.errors import InputError
+from spacecraft_fixtures import example, request_of
 
-EXAMPLE = pathlib.Path(__file__).parents[4] / "examples" / "optimisation" / "spacecraft-28.json"
 MATERIALS = material_table()
-
-
-def example(**changes) -> dict:
-    data = json.loads(EXAMPLE.read_text())
-    data.update(changes)
-    return data
-
-
-def request_of(data: dict) -> SpacecraftOptimisation:
-    return SpacecraftOptimisation.model_validate(data)
 
 
 def checked(data: dict) -> space.DesignSpace:
@@ -295,7 +284,7 @@ def test_the_gateway_check_names_what_the_analyses_need():
 
 
 def test_the_mixed_example_is_a_three_objective_space_over_the_eo_satellite():
-    data = json.loads((EXAMPLE.parent / "spacecraft-mixed.json").read_text())
+    data = example("spacecraft-mixed")
     request = request_of(data)
     ds = space.design_space(request, MATERIALS)
     # 7 materials and shapes, 3 attachments; the wheel rw-1 along its face: 2 genes, not 3
@@ -315,7 +304,7 @@ def test_the_cache_key_holds_the_document_and_materials_not_the_optimiser():
     from models.casualty.population import default_grid
     from services.optimisation.spacecraft_design.engine import problem_key
 
-    data = json.loads((EXAMPLE.parent / "spacecraft-mixed.json").read_text())  # solar arrays too
+    data = example("spacecraft-mixed")  # solar arrays too
     key = problem_key(request_of(data), MATERIALS, default_grid())
     data["optimiser"]["seed"] = 99
     assert problem_key(request_of(data), MATERIALS, default_grid()) == key

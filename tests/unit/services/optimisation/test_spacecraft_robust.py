@@ -7,7 +7,6 @@ read them."""
 from __future__ import annotations
 
 import json
-import pathlib
 
 import numpy as np
 import pytest
@@ -24,13 +23,11 @@ from services.optimisation.spacecraft_design.engine import SpacecraftJobProblem,
 from services.optimisation.spacecraft_design.local import front_rows, run_local
 from services.optimisation.spacecraft_design.margins import design_margins
 from services.optimisation.spacecraft_design.results import front_csv, front_document
-from services.optimisation.spacecraft_design.schema import SpacecraftOptimisation
 from services.platform.errors import InputError
 from services.spacecraft.checks import campaign_inputs
 from services.spacecraft.document import SpacecraftDocument
+from spacecraft_fixtures import example, request_of
 
-EXAMPLE = (pathlib.Path(__file__).parents[4] / "examples" / "optimisation"
-           / "spacecraft-robust.json")
 MATERIALS = material_table()
 #: genes of the example's space: per tank material (Al, Ti, A316), copies, shape (sphere,
 #: cylinder), wall (mm). The first demises in some samples only, the second never, the third
@@ -40,19 +37,13 @@ DESIGNS = {"partial": [0, 1, 1, 3.214951091, 0, 2, 1, 4.919004373],
            "thin": [0, 2, 0, 2.0, 0, 1, 0, 1.5]}
 
 
-def example(**changes) -> dict:
-    data = json.loads(EXAMPLE.read_text())
-    data.update(changes)
-    return data
-
-
-def request_of(data: dict) -> SpacecraftOptimisation:
-    return SpacecraftOptimisation.model_validate(data)
+def robust_example(**changes) -> dict:
+    return example("spacecraft-robust", **changes)
 
 
 @pytest.fixture(scope="module")
 def request_():
-    return request_of(example())
+    return request_of(robust_example())
 
 
 @pytest.fixture(scope="module")
@@ -149,7 +140,7 @@ def test_the_same_design_gets_the_same_statistics_after_others_and_in_a_fresh_pr
 
 
 def test_a_local_run_is_the_same_with_one_or_two_processes():
-    data = example(optimiser={"population": 8, "generations": 2, "seed": 3})
+    data = robust_example(optimiser={"population": 8, "generations": 2, "seed": 3})
     data["uncertainty"] = data["uncertainty"] | {"samples": 4}
     request = request_of(data)
     one, two = (run_local(request, MATERIALS, k) for k in (1, 2))
@@ -161,7 +152,7 @@ def test_a_local_run_is_the_same_with_one_or_two_processes():
 
 @pytest.mark.parametrize("objective", ["demise_probability", "casualty_expectation_p95"])
 def test_a_robust_objective_scores_its_statistic(rows, samples, objective):
-    request = request_of(example(objectives=[objective, "probability_of_no_penetration"]))
+    request = request_of(robust_example(objectives=[objective, "probability_of_no_penetration"]))
     for row in rows.values():
         value = row["robust"][objective]
         scored = evaluate.evaluate_design(request, row["document"], MATERIALS, None, samples)
@@ -176,9 +167,9 @@ def test_the_p95_constraint_is_a_relative_violation_that_binds_and_changes_the_f
     p95 = {name: row["robust"]["casualty_expectation_p95"] for name, row in rows.items()}
     assert p95["thin"] <= p95["partial"] < p95["titanium"]
     limit = (p95["partial"] + p95["titanium"]) / 2
-    free = request_of(example(objectives=["casualty_expectation", "probability_of_no_penetration"],
+    free = request_of(robust_example(objectives=["casualty_expectation", "probability_of_no_penetration"],
                               constraints=[{"type": "tank_pressure"}]))
-    capped = request_of(example(objectives=["casualty_expectation",
+    capped = request_of(robust_example(objectives=["casualty_expectation",
                                             "probability_of_no_penetration"],
                                 constraints=[{"type": "tank_pressure"},
                                              {"type": "casualty_expectation_p95", "max": limit}]))
@@ -222,7 +213,7 @@ def test_the_front_csv_carries_the_robust_statistics(rows):
 
 
 def test_the_engine_scores_the_robust_objectives_from_the_cache_columns_as_locally(samples):
-    data = example(objectives=["demise_probability", "casualty_expectation_p95"])
+    data = robust_example(objectives=["demise_probability", "casualty_expectation_p95"])
     p = object.__new__(SpacecraftJobProblem)  # the engine's problem without its job record
     p.request, p.materials, p.population = request_of(data), MATERIALS, None
     p.space = space.design_space(p.request, MATERIALS)
@@ -246,12 +237,12 @@ def test_the_engine_scores_the_robust_objectives_from_the_cache_columns_as_local
 
 
 def test_the_uncertainty_block_is_part_of_the_design_cache_key():
-    key = problem_key(request_of(example()), MATERIALS, default_grid())
+    key = problem_key(request_of(robust_example()), MATERIALS, default_grid())
     for field, value in [("samples", 17), ("seed", 2), ("method", "sobol")]:
-        data = example()
+        data = robust_example()
         data["uncertainty"] = data["uncertainty"] | {field: value}
         assert problem_key(request_of(data), MATERIALS, default_grid()) != key, field
-    data = example()
+    data = robust_example()
     data["uncertainty"]["uncertainties"][0]["high"] = 83.0
     assert problem_key(request_of(data), MATERIALS, default_grid()) != key
 
@@ -262,7 +253,7 @@ def test_without_an_uncertainty_block_the_cache_key_is_what_it_was_before():
     from services.optimisation.problem import population_identity
     from services.optimisation.scenario import PROBLEM_VERSION
 
-    data = example(objectives=["casualty_expectation", "probability_of_no_penetration"],
+    data = robust_example(objectives=["casualty_expectation", "probability_of_no_penetration"],
                    constraints=[{"type": "tank_pressure"}])
     del data["uncertainty"]
     request = request_of(data)
@@ -282,7 +273,7 @@ def test_without_an_uncertainty_block_the_cache_key_is_what_it_was_before():
 
 
 def test_the_example_is_valid_and_small():
-    request = request_of(example())
+    request = request_of(robust_example())
     check_request(request, MATERIALS, 1024, default_grid())
     assert request.uncertainty.samples == 16
     assert request.optimiser.population * request.optimiser.generations <= 128
@@ -297,14 +288,14 @@ def _refusals(data: dict, max_samples: int | None = 1024) -> dict:
 
 @pytest.mark.parametrize("objective", ["demise_probability", "casualty_expectation_p95"])
 def test_a_robust_objective_without_an_uncertainty_block_is_refused_naming_it(objective):
-    data = example(objectives=["probability_of_no_penetration", objective],
+    data = robust_example(objectives=["probability_of_no_penetration", objective],
                    constraints=[{"type": "tank_pressure"}])
     del data["uncertainty"]
     assert "give an uncertainty block" in _refusals(data)[("objectives", 1)]
 
 
 def test_a_robust_constraint_without_an_uncertainty_block_is_refused_naming_it():
-    data = example(objectives=["casualty_expectation", "probability_of_no_penetration"])
+    data = robust_example(objectives=["casualty_expectation", "probability_of_no_penetration"])
     del data["uncertainty"]
     assert "'casualty_expectation_p95' is a statistic over sampled re-entries" in \
         _refusals(data)[("constraints", 1, "type")]
@@ -325,13 +316,13 @@ def test_a_robust_constraint_without_an_uncertainty_block_is_refused_naming_it()
       "sigma": -0.05}, "sigma", "must be positive"),
 ])
 def test_a_bad_uncertain_input_is_refused_naming_it(entry, field, rule):
-    data = example()
+    data = robust_example()
     data["uncertainty"]["uncertainties"] = [entry]
     assert rule in _refusals(data)[("uncertainty", "uncertainties", 0, field)]
 
 
 def test_more_samples_than_the_deployment_allows_are_refused_naming_the_setting():
-    data = example()
+    data = robust_example()
     data["uncertainty"]["samples"] = 2000
     assert _refusals(data)[("uncertainty", "samples")] == \
         "at most 1024 samples (DEMISURV_MAX_ROBUST_SAMPLES)"
