@@ -49,6 +49,7 @@ import secrets
 import shutil
 import statistics
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -247,6 +248,11 @@ class Meter:
         return sum(self.cpu.values())
 
 
+def _progress(measurement: dict) -> None:
+    """Each measurement as it is made (a long run's figures survive its interruption)."""
+    print(f"# bench_scaling: {json.dumps(measurement)}", file=sys.stderr, flush=True)
+
+
 def _wait(client: httpx.Client, location: str) -> dict:
     while True:
         doc = client.get(location, headers={"Prefer": "wait=30"}).json()
@@ -301,6 +307,7 @@ def measure_workers(stack: Stack, size: dict) -> list[dict]:
                               f"ON j.id = t.job_id WHERE j.study_id = '{doc['id']}'")[0][0])
         out.append({"containers": n, "campaign": camp,
                     "study": _per_unit(meter, size["cells"]) | {"tasks": tasks}})
+        _progress(out[-1])
     return out
 
 
@@ -348,6 +355,7 @@ def measure_orchestrator(stack: Stack, size: dict) -> list[dict]:
                     "idle_cpu": idle,
                     "step_ms": statistics.median(step_ms), "commits": meter.commits,
                     "cpu": dict(meter.cpu)})
+        _progress(out[-1])
     return out
 
 
