@@ -46,6 +46,7 @@ nav:
       - Exploring a front in the browser: howto/explorer.md
       - Deploying the stack: howto/deploy.md
       - Deploying on Kubernetes: howto/kubernetes.md
+      - Sizing a deployment: howto/sizing.md
       - API keys and quotas: howto/keys-and-quotas.md
       - Adding a job kind: howto/job-kinds.md
   - Models:

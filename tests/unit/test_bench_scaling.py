@@ -91,3 +91,32 @@ def test_rows_per_core_speedup_and_the_orchestrator_limit():
     assert "110 steps/s with 4 at once" in own["notes"]
     for row in rows.values():
         assert isinstance(row["value"], (int, float)) and row["unit"]
+
+
+def test_the_sizing_guide_quotes_its_benchmark_run():
+    """docs/howto/sizing.md's figures are rows of the run it links (its report beside it)."""
+    import json
+
+    page = (ROOT / "docs/howto/sizing.md").read_text()
+    rows = {r["name"]: r["value"] for r in
+            json.loads((ROOT / "docs/howto/sizing-bench-report.json").read_text())["results"]}
+    assert all(name.startswith("scaling: ") for name in rows)
+    figures = []
+    for n in (1, 2, 4):
+        study = f"scaling: 48-cell study, {n} container(s)"
+        campaign = f"scaling: 10000-sample campaign, {n} container(s)"
+        figures += [f"{rows[study + ' per worker queue']:.3g} cells/s",
+                    f"{rows[study + ', per core']:.3g}", f"{rows[study + ', per CPU second']:.3g}",
+                    f"{rows[campaign + ' per worker queue']:.0f} samples/s",
+                    f"{rows[campaign + ', per core']:.0f}",
+                    f"{rows[campaign + ', per CPU second']:.0f}"]
+    for n in (1, 2, 4, 8, 16):
+        gap = rows[f"scaling: orchestrator, {n} zero-cost optimisation(s) at once, per generation"]
+        figures += [f"| {n} | {gap:.1f} ms | {rows[f'scaling: orchestrator steps/s, {n} at once']:.1f} |"]
+    most = "scaling: most zero-cost optimisations one orchestrator drives at <= 20 ms per generation"
+    figures += [f"{rows['scaling: orchestrator steps/s on a core of its own (1 / CPU per step)']:.1f} steps/s",
+                f"{rows['scaling: database commits per PostgreSQL CPU second (its pattern)']:.0f} commits",
+                f"{rows['scaling: database pgbench simple-update (4 clients)']:.0f} tps",
+                f"drives at <= 20 ms per generation`: {rows[most]:.0f}"]
+    missing = [f for f in figures if f not in page]
+    assert not missing
