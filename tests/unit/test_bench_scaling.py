@@ -120,3 +120,10 @@ def test_the_sizing_guide_quotes_its_benchmark_run():
                 f"drives at <= 20 ms per generation`: {rows[most]:.0f}"]
     missing = [f for f in figures if f not in page]
     assert not missing
+
+
+def test_without_a_docker_engine_it_reports_one_skipped_row(monkeypatch):
+    monkeypatch.setattr(bench.shutil, "which", lambda _name: None)
+    rows = bench.run()
+    assert len(rows) == 1 and rows[0]["name"].startswith("scaling: skipped")
+    assert "Docker engine" in rows[0]["notes"] and rows[0]["value"] == 0
