@@ -78,7 +78,7 @@ def client(base: str, key: str) -> httpx.Client:
 
 def test_a_key_over_its_budget_gets_429_and_another_key_is_still_served(stack, budget_gateway):
     alice, bob = stack.new_key("alice-budget"), stack.new_key("bob-budget")
-    # robust.json is estimated at about 144 model seconds: one fits in 200, two do not
+    # robust.json is estimated at about 149 model seconds: one fits in 200, two do not
     with client(budget_gateway, alice) as a, client(budget_gateway, bob) as b:
         first = a.post("/v1/optimisations", json=ROBUST)
         second = a.post("/v1/optimisations", json=ROBUST)
@@ -108,13 +108,13 @@ def test_a_key_over_its_budget_gets_429_and_another_key_is_still_served(stack, b
 def test_a_studys_cells_count_against_the_key_budget(stack, budget_gateway):
     carol = stack.new_key("carol-budget")
     study = json.loads(json.dumps(STUDY))
-    study["base"] = robust(80, 60, 32)  # four cells of about 144 s: 577 s, over 200
+    study["base"] = robust(80, 60, 32)  # four cells of about 149 s: 595 s, over 200
     with client(budget_gateway, carol) as c:
         refused = c.post("/v1/studies", json=study)
         assert refused.status_code == 429, refused.text
         assert refused.json()["quota"] == "cost_per_key"
         assert refused.json()["estimate_s"] > 4 * 100
-        study["axes"] = {"optimiser.seed": [1]}  # one cell: 144 s
+        study["axes"] = {"optimiser.seed": [1]}  # one cell: 149 s
         accepted = c.post("/v1/studies", json=study)
         assert accepted.status_code == 202, accepted.text
         try:
@@ -145,11 +145,22 @@ POPULATION, SAMPLES = 480, 64
 
 @pytest.fixture(scope="module")
 def short_limit_stack(tmp_path_factory):
-    """A stack whose evaluation tasks have SHORT_LIMIT_S of soft time limit (one worker per
-    queue)."""
-    with private_stack(tmp_path_factory.mktemp("short-limit"),
-                       DEMISURV_EVALUATION_TIME_LIMIT_S=f"{SHORT_LIMIT_S:g}",
+    """A stack whose orchestrator splits generations for SHORT_LIMIT_S of soft time limit and
+    whose demise worker enforces it (one worker per queue). The survivability worker keeps the
+    default limit: the test is of the demise half's split, and a survivability task of 240
+    designs (about 0.4 s of model time; the first in a fresh process also pays its first
+    database statements) reached 2 s under CI's load, failing the job on a half nothing here
+    asserts."""
+    logdir = tmp_path_factory.mktemp("short-limit")
+    with private_stack(logdir, DEMISURV_EVALUATION_TIME_LIMIT_S=f"{SHORT_LIMIT_S:g}",
                        DEMISURV_EVALUATION_TASKS_PER_QUEUE="2") as stack:
+        stack.processes.pop("worker-survivability").stop()
+        env = {k: v for k, v in stack.env.items() if k != "DEMISURV_EVALUATION_TIME_LIMIT_S"}
+        worker = spawn("worker-survivability-default-limit",
+                       [DEMISURV, "worker", "--queues", "survivability", "--name",
+                        "worker-survivability"], env, logdir)
+        stack.processes["worker-survivability"] = worker
+        wait_until(lambda: " ready." in worker.text(), 90, "survivability worker ready", [worker])
         yield stack
 
 
